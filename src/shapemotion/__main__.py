@@ -1,0 +1,7 @@
+"""``python -m shapemotion`` runs the command-line interface."""
+
+import sys
+
+from shapemotion.cli import main
+
+sys.exit(main())

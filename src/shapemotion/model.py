@@ -1,0 +1,213 @@
+"""The scenario model: frozen dataclasses, apart from any file format.
+
+Units: lengths have no fixed unit; **angles in the model are radians** (files use
+degrees and :mod:`shapemotion.scenario` converts). Every sequence is a tuple, so
+the model is immutable and hashable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+__all__ = [
+    "FRAMES",
+    "Box",
+    "Circle",
+    "Ellipse",
+    "Mover",
+    "Obstacle",
+    "Optimize",
+    "Overrides",
+    "Playback",
+    "PolygonShape",
+    "Prop",
+    "Scenario",
+    "Segment",
+    "Shape",
+    "Study",
+    "VaryPose",
+]
+
+FRAMES = ("start", "world")
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned ``w × h`` rectangle centred on ``center``, turned by ``angle``."""
+
+    size: Point
+    center: Point = (0.0, 0.0)
+    angle: float = 0.0
+
+
+@dataclass(frozen=True)
+class PolygonShape:
+    """A simple polygon, concave or convex, wound either way."""
+
+    vertices: tuple[Point, ...]
+
+
+@dataclass(frozen=True)
+class Ellipse:
+    """A solid ellipse with semi-axes ``a`` (along its own x) and ``b``.
+
+    It is approximated by a ``segments``-gon wherever a polygon is needed.
+    """
+
+    a: float
+    b: float
+    segments: int = 64
+    center: Point = (0.0, 0.0)
+    angle: float = 0.0
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: Point
+    radius: float
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A segment from ``a`` to ``b``, thickened by ``radius`` (a capsule)."""
+
+    a: Point
+    b: Point
+    radius: float = 0.0
+
+
+Shape = Box | PolygonShape | Ellipse | Circle | Segment
+
+
+@dataclass(frozen=True)
+class Mover:
+    """A moving body and its control poses.
+
+    ``poses`` are control poses of the body's **own** frame (the frame its
+    vertices are written in), ``(x, y, theta)`` with theta in radians.
+    """
+
+    name: str
+    body: Box | PolygonShape | Ellipse
+    poses: tuple[tuple[float, float, float], ...]
+    weights: tuple[float, ...]
+    e: float | None = None
+    frame: str = "start"
+    samples: int = 101
+
+    @property
+    def poses_array(self) -> np.ndarray:
+        return np.asarray(self.poses, dtype=np.float64)
+
+    @property
+    def degree(self) -> int:
+        return len(self.poses) - 1
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    name: str
+    shape: Shape
+
+
+@dataclass(frozen=True)
+class Prop:
+    """A dynamic body that movers can push."""
+
+    name: str
+    shape: Box | PolygonShape | Ellipse | Circle
+    mass: float = 1.0
+    friction: float = 0.6
+    elasticity: float = 0.0
+
+
+@dataclass(frozen=True)
+class Playback:
+    """Simulated-time settings.
+
+    ``tolerance`` is relative to each mover's size (twice the largest distance
+    of a vertex from its centroid): contacts deeper than ``tolerance × size``
+    are never missed.
+    """
+
+    duration: float = 4.0
+    steps: int | None = None  # physics steps; None: max(samples - 1, 200)
+    tolerance: float = 1e-3
+    gravity: Point = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Study:
+    """A grid of motion settings to compare (``[study]`` in a scenario file)."""
+
+    e: tuple[float, ...] = ()
+    weights: tuple[tuple[float, ...], ...] = ()
+    frames: tuple[str, ...] = ()
+    mover: str | None = None
+
+
+@dataclass(frozen=True)
+class VaryPose:
+    """Bounds for one free control pose; None leaves that component fixed."""
+
+    index: int
+    x: tuple[float, float] | None = None
+    y: tuple[float, float] | None = None
+    theta: tuple[float, float] | None = None  # radians
+
+
+@dataclass(frozen=True)
+class Optimize:
+    """An optimisation problem (``[optimize]`` in a scenario file)."""
+
+    mover: str | None = None
+    weights: tuple[float, float] | None = None  # range for every free weight
+    e: tuple[float, float] | None = None
+    poses: tuple[VaryPose, ...] = ()
+    objective: str = "swept_area"
+    clearance: float = 0.0
+    budget: int = 200
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    movers: tuple[Mover, ...]
+    obstacles: tuple[Obstacle, ...] = ()
+    props: tuple[Prop, ...] = ()
+    playback: Playback = field(default_factory=Playback)
+    description: str = ""
+    study: Study | None = None
+    optimize: Optimize | None = None
+    source: str | None = None  # the file it came from, if any
+
+    def mover(self, name: str) -> Mover:
+        for m in self.movers:
+            if m.name == name:
+                return m
+        names = ", ".join(m.name for m in self.movers)
+        raise KeyError(f"no mover named {name!r} (movers: {names})")
+
+    def replace(self, **changes) -> Scenario:
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """Run-time changes to a scenario's motions, as given on a command line.
+
+    ``mover`` limits ``e``, ``weights`` and ``frame`` to one mover; None means all.
+    ``samples`` replaces every mover's sample count; ``tolerance`` the playback's.
+    """
+
+    e: float | None = None
+    weights: tuple[float, ...] | None = None
+    frame: str | None = None
+    mover: str | None = None
+    samples: int | None = None
+    tolerance: float | None = None
