@@ -13,6 +13,7 @@ import numpy as np
 
 __all__ = [
     "FRAMES",
+    "LIMITS",
     "Box",
     "Circle",
     "Ellipse",
@@ -31,6 +32,21 @@ __all__ = [
 ]
 
 FRAMES = ("start", "world")
+
+#: Resource limits, enforced when a scenario is loaded and again by playback.
+#: pymunk has been reported to crash with tens of thousands of static shapes
+#: (pymunk issue #168), so obstacle and piece counts are capped well below that.
+LIMITS = {
+    "samples": 100_000,  # per mover
+    "vertices": 10_000,  # per polygon
+    "control_poses": 64,  # per mover (degree <= 63)
+    "movers": 64,
+    "obstacles": 20_000,
+    "props": 1_000,
+    "convex_pieces": 30_000,  # all static pieces in one space
+    "steps": 1_000_000,
+    "segments": 4_096,  # ellipse polygon segments
+}
 
 Point = tuple[float, float]
 
