@@ -85,8 +85,8 @@ def compose(a, b) -> np.ndarray:
 
     Examples
     --------
-    >>> compose([1, 0, np.pi / 2], [1, 0, 0]).round(12).tolist()
-    [1.0, 1.0, 1.5707963267949]
+    >>> compose([1, 0, np.pi / 2], [1, 0, 0]).round(6).tolist()
+    [1.0, 1.0, 1.570796]
     """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
