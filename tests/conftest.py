@@ -1,0 +1,34 @@
+"""Shared fixtures and hypothesis settings."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "default", deadline=None, max_examples=60, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile("ci", deadline=None, max_examples=60, derandomize=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("ci" if os.environ.get("CI") else "default")
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+
+DEG = np.pi / 180.0
+
+
+@pytest.fixture
+def paper_two():
+    """Section 5, Eq. (32): P0 = (2, 4, 0°), P1 = (20, 10, −60°) in radians."""
+    return np.array([[2.0, 4.0, 0.0], [20.0, 10.0, -60 * DEG]])
+
+
+@pytest.fixture
+def paper_three():
+    """Section 5, Eq. (34): the middle pose (8, 15, −30°) added."""
+    return np.array([[2.0, 4.0, 0.0], [8.0, 15.0, -30 * DEG], [20.0, 10.0, -60 * DEG]])
