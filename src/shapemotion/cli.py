@@ -102,6 +102,78 @@ def _cli_names(message: str) -> str:
     return message
 
 
+def _overrides(args):
+    from shapemotion.model import Overrides
+
+    weights = None
+    if getattr(args, "weights", None):
+        weights = _floats(args.weights, "--weights")
+    return Overrides(e=args.e, weights=weights, frame=args.frame, mover=args.mover,
+                     samples=args.samples, tolerance=args.tolerance)
+
+
+def cmd_check(args) -> int:
+    """Validate scenario files and summarise their bodies, poses and obstacles."""
+    from shapemotion.pipeline import prepare_mover
+    from shapemotion.scenario import load_scenario
+
+    for path in args.files:
+        sc = load_scenario(path)
+        print(f"{path}: ok — {sc.name}")
+        if sc.description:
+            print(f"  {sc.description}")
+        for m in sc.movers:
+            p = prepare_mover(m)
+            b = p.body
+            e = f"{p.motion.e:.6g} ({p.motion.e_source})"
+            print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
+                  f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
+                  f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
+            poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
+            print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
+        for o in sc.obstacles:
+            print(f"  obstacle {o.name}: {type(o.shape).__name__.lower()}")
+        for p in sc.props:
+            print(f"  prop {p.name}: {type(p.shape).__name__.lower()}, mass {p.mass:g}")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    """Play a scenario back: collisions, swept area, clearance; reports to --out."""
+    from shapemotion import report
+    from shapemotion._io import check_out_dir, write_outputs
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out) if args.out else None
+    result = run_scenario(sc, _overrides(args))
+    rep = report.run_to_dict(result)
+    if out is not None:
+        write_outputs({out / "report.json": report.to_json(rep),
+                       out / "report.md": report.to_markdown(rep)})
+    if args.format == "text" or out is None:
+        sys.stdout.write(report.to_text(rep))
+    elif args.format == "json":
+        sys.stdout.write(report.to_json(rep))
+    if out is not None:
+        print(f"wrote {out / 'report.json'} and {out / 'report.md'}", file=sys.stderr)
+    if args.fail_on_collision and result.collided:
+        return EXIT_COLLISION
+    return EXIT_OK
+
+
+def _add_motion_overrides(p):
+    p.add_argument("--e", type=float, help="override e = b/a in (0, 1] for every mover "
+                   "(or for --mover)")
+    p.add_argument("--weights", help="override the weights, comma-separated, one per pose")
+    p.add_argument("--frame", choices=("start", "world"), help="override the frame")
+    p.add_argument("--mover", help="apply --e/--weights/--frame to this mover only")
+    p.add_argument("--samples", type=int, help="evenly spaced samples per mover")
+    p.add_argument("--tolerance", type=float,
+                   help="collision tolerance relative to the mover's size (default 1e-3)")
+
+
 # -- parser ---------------------------------------------------------------------------------
 
 
@@ -126,6 +198,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frame of Eq. (25): start (default, invariant) or world (literal)")
     p.add_argument("--format", choices=("csv", "json"), default="csv")
     p.set_defaults(func=cmd_motion)
+
+    p = sub.add_parser("check", help="validate scenario files", description=cmd_check.__doc__)
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("run", help="play a scenario back and report",
+                       description=cmd_run.__doc__)
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--out", help="directory for report.json and report.md")
+    _add_motion_overrides(p)
+    p.add_argument("--fail-on-collision", action="store_true",
+                   help="exit with code 1 when anything collides")
+    p.add_argument("--format", choices=("text", "json", "none"), default="none",
+                   help="also print the report to stdout (text is the default without --out)")
+    p.set_defaults(func=cmd_run)
     return parser
 
 

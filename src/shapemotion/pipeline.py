@@ -1,0 +1,283 @@
+"""One path from a scenario to its results: motion, playback and measures.
+
+``run_scenario(scenario, overrides) -> RunResult`` is what ``shapemotion run``,
+the studies, the optimiser and the renderer all call, so a number is computed
+in one place only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from shapemotion import geometry
+from shapemotion._version import __version__
+from shapemotion.casteljau import casteljau, check_weights, rational_bezier
+from shapemotion.distance import converged_length, object_norm_length, path_length
+from shapemotion.interpolants import check_e
+from shapemotion.model import FRAMES, LIMITS, Mover, Overrides, Scenario
+from shapemotion.poses import compose, inverse
+
+__all__ = [
+    "BodyInfo",
+    "MotionSpec",
+    "MoverResult",
+    "PreparedMover",
+    "RunResult",
+    "apply_overrides",
+    "prepare_mover",
+    "run_scenario",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class BodyInfo:
+    """A body's inertia ellipse, its principal-frame outline and convex pieces.
+
+    ``offset`` is the principal frame (centroid, major axis) in the body's own
+    frame: ``principal pose = compose(body pose, offset)``.
+    """
+
+    area: float
+    a: float
+    b: float
+    e: float
+    offset: tuple[float, float, float]
+    outline: np.ndarray  # (M, 2), principal frame
+    pieces: tuple[np.ndarray, ...]  # convex, principal frame
+    r_max: float
+
+    @property
+    def size(self) -> float:
+        """Twice the largest vertex distance from the centroid."""
+        return 2.0 * self.r_max
+
+    @property
+    def convex_pieces(self) -> int:
+        return len(self.pieces)
+
+
+def body_info(shape) -> BodyInfo:
+    """Inertia ellipse, principal outline and convex pieces of a body shape."""
+    verts = geometry.outline(shape)
+    ell = geometry.inertia_ellipse(verts)
+    offset = np.asarray(ell.offset, dtype=np.float64)
+    # Vertices in the principal frame: inverse(offset) applied to the body frame.
+    inv = inverse(offset)
+    c, s = np.cos(inv[2]), np.sin(inv[2])
+    local = np.column_stack([inv[0] + c * verts[:, 0] - s * verts[:, 1],
+                             inv[1] + s * verts[:, 0] + c * verts[:, 1]])
+    pieces = tuple(np.asarray(p, dtype=np.float64) for p in geometry.convex_pieces(local))
+    return BodyInfo(area=float(ell.area), a=float(ell.a), b=float(ell.b), e=float(ell.e),
+                    offset=tuple(float(v) for v in offset), outline=local, pieces=pieces,
+                    r_max=float(np.hypot(local[:, 0], local[:, 1]).max()))
+
+
+@dataclass(frozen=True, eq=False)
+class MotionSpec:
+    """A resolved motion: principal control poses and the settings that shape it."""
+
+    control: np.ndarray  # (n+1, 3) principal-frame control poses, radians
+    e: float
+    e_source: str  # "body" | "override"
+    weights: tuple[float, ...]
+    frame: str
+    samples: int
+    offset: tuple[float, float, float]
+
+    @property
+    def degree(self) -> int:
+        return self.control.shape[0] - 1
+
+    def poses_at(self, s) -> np.ndarray:
+        """Principal-frame poses at s, shape (K, 3)."""
+        return casteljau(self.control, np.atleast_1d(s), e=self.e, weights=self.weights,
+                         frame=self.frame)
+
+    def body_poses_at(self, s) -> np.ndarray:
+        """Poses of the body's own frame at s (what the scenario file speaks of)."""
+        return compose(self.poses_at(s), inverse(np.asarray(self.offset)))
+
+    def bezier_at(self, s) -> np.ndarray:
+        """The classical rational Bézier (e = 1) on the same principal control poses."""
+        return rational_bezier(self.control, np.atleast_1d(s), self.weights)
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedMover:
+    name: str
+    body: BodyInfo
+    motion: MotionSpec
+
+
+def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario:
+    """Return the scenario with command-line overrides written into its movers.
+
+    Raises
+    ------
+    ValueError
+        Naming the option: an unknown ``--mover``, a weight count that does not
+        match a mover's poses, or a value out of range.
+    """
+    if overrides is None:
+        return scenario
+    o = overrides
+    if o.mover is not None and o.mover not in {m.name for m in scenario.movers}:
+        names = ", ".join(m.name for m in scenario.movers)
+        raise ValueError(f"--mover: no mover named {o.mover!r} (movers: {names})")
+    if o.e is not None:
+        check_e(o.e, "--e")
+    if o.frame is not None and o.frame not in FRAMES:
+        raise ValueError(f"--frame: must be one of {', '.join(FRAMES)}, got {o.frame!r}")
+    if o.samples is not None and not 2 <= o.samples <= LIMITS["samples"]:
+        raise ValueError(f"--samples: must be in [2, {LIMITS['samples']}], got {o.samples}")
+    if o.tolerance is not None and not (np.isfinite(o.tolerance) and 0 < o.tolerance < 1):
+        raise ValueError(f"--tolerance: must be in (0, 1) (relative to the mover's size), "
+                         f"got {o.tolerance}")
+    movers = []
+    for m in scenario.movers:
+        changes = {}
+        if o.samples is not None:
+            changes["samples"] = int(o.samples)
+        if o.mover is None or o.mover == m.name:
+            if o.e is not None:
+                changes["e"] = float(o.e)
+            if o.frame is not None:
+                changes["frame"] = o.frame
+            if o.weights is not None:
+                if len(o.weights) != len(m.poses):
+                    raise ValueError(
+                        f"--weights: mover {m.name!r} has {len(m.poses)} control poses, "
+                        f"got {len(o.weights)} weights"
+                    )
+                check_weights(o.weights, len(m.poses), "--weights")
+                changes["weights"] = tuple(float(w) for w in o.weights)
+        movers.append(replace(m, **changes))
+    playback = scenario.playback
+    if o.tolerance is not None:
+        playback = replace(playback, tolerance=float(o.tolerance))
+    return replace(scenario, movers=tuple(movers), playback=playback)
+
+
+def prepare_mover(mover: Mover) -> PreparedMover:
+    """Resolve a mover's body and motion (principal control poses, e, weights)."""
+    body = body_info(mover.body)
+    control = compose(mover.poses_array, np.asarray(body.offset))
+    e, source = (body.e, "body") if mover.e is None else (float(mover.e), "override")
+    motion = MotionSpec(control=control, e=e, e_source=source, weights=tuple(mover.weights),
+                        frame=mover.frame, samples=int(mover.samples), offset=body.offset)
+    return PreparedMover(name=mover.name, body=body, motion=motion)
+
+
+@dataclass(frozen=True, eq=False)
+class MoverResult:
+    name: str
+    body: BodyInfo
+    motion: MotionSpec
+    s: np.ndarray  # (samples,)
+    poses: np.ndarray  # (samples, 3) body-frame poses
+    collision: object  # playback.MoverCollision
+    swept: object | None  # swept.SweptRegion
+    swept_overlap_area: float | None
+    path_length: float
+    object_norm_length: float
+    deviation_from_bezier: float
+    deviation_s: float
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    scenario: Scenario
+    overrides: Overrides
+    movers: tuple[MoverResult, ...]
+    props: tuple  # playback.PropResult
+    steps: int
+    #: per prop, ``(s (K,), transforms (K, 3))``: rigid transforms that carry the
+    #: prop's initial world outline to its outline at each s (for rendering).
+    prop_paths: tuple = ()
+    version: str = __version__
+
+    @property
+    def collided(self) -> bool:
+        return any(m.collision.collided for m in self.movers)
+
+
+def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
+    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s."""
+    s = np.linspace(0.0, 1.0, 2049)
+
+    def gap(sv):
+        return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
+
+    g = gap(s)
+    k = int(np.argmax(g))
+    lo, hi = s[max(k - 1, 0)], s[min(k + 1, s.size - 1)]
+    # Golden-section on the bracketing pair of grid cells.
+    phi = (np.sqrt(5.0) - 1.0) / 2.0
+    best_s, best = float(s[k]), float(g[k])
+    a, b = lo, hi
+    for _ in range(40):
+        c1, c2 = b - phi * (b - a), a + phi * (b - a)
+        g1, g2 = gap(np.array([c1, c2]))
+        if g1 > g2:
+            b = c2
+        else:
+            a = c1
+        for cs, gv in ((c1, g1), (c2, g2)):
+            if gv > best:
+                best, best_s = float(gv), float(cs)
+    return best, best_s
+
+
+def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
+                 measures: bool = True) -> RunResult:
+    """Play a scenario back and measure it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        As returned by :func:`shapemotion.load_scenario`.
+    overrides : Overrides, optional
+        Command-line changes (``e``, ``weights``, ``frame`` for one mover or all,
+        ``samples``, ``tolerance``).
+    measures : bool
+        Compute the swept region and overlap (the slowest measure); the
+        collision results and lengths are always computed.
+
+    Returns
+    -------
+    RunResult
+    """
+    from shapemotion import playback, swept
+
+    overrides = overrides or Overrides()
+    sc = apply_overrides(scenario, overrides)
+    prepared = [prepare_mover(m) for m in sc.movers]
+    tracks = [
+        playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
+                       poses_at=p.motion.poses_at, samples=p.motion.samples,
+                       tolerance=sc.playback.tolerance * p.body.size)
+        for p in prepared
+    ]
+    played = playback.play(tracks, sc.obstacles, sc.props, sc.playback)
+    obstacle_geoms = [swept.obstacle_geometry(o.shape) for o in sc.obstacles]
+    results = []
+    for p, coll in zip(prepared, played.movers, strict=True):
+        m = p.motion
+        s = np.linspace(0.0, 1.0, m.samples)
+        region = overlap = None
+        if measures:
+            region = swept.swept_region(p.body.outline, m.poses_at)
+            overlap = swept.swept_overlap_area(region, obstacle_geoms) if obstacle_geoms else 0.0
+        plen, _, _ = converged_length(m.poses_at, path_length)
+        a, b = p.body.a, p.body.b
+        olen, _, _ = converged_length(m.poses_at, lambda q, a=a, b=b: object_norm_length(q, a, b))
+        dev, dev_s = _deviation_from_bezier(m)
+        results.append(MoverResult(
+            name=p.name, body=p.body, motion=m, s=s, poses=m.body_poses_at(s), collision=coll,
+            swept=region, swept_overlap_area=overlap, path_length=plen,
+            object_norm_length=olen, deviation_from_bezier=dev, deviation_s=dev_s,
+        ))
+    return RunResult(scenario=sc, overrides=overrides, movers=tuple(results),
+                     props=tuple(played.props), steps=played.steps)
