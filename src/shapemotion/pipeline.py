@@ -63,11 +63,7 @@ def body_info(shape) -> BodyInfo:
     verts = geometry.outline(shape)
     ell = geometry.inertia_ellipse(verts)
     offset = np.asarray(ell.offset, dtype=np.float64)
-    # Vertices in the principal frame: inverse(offset) applied to the body frame.
-    inv = inverse(offset)
-    c, s = np.cos(inv[2]), np.sin(inv[2])
-    local = np.column_stack([inv[0] + c * verts[:, 0] - s * verts[:, 1],
-                             inv[1] + s * verts[:, 0] + c * verts[:, 1]])
+    local = geometry.to_principal(verts, ell)
     pieces = tuple(np.asarray(p, dtype=np.float64) for p in geometry.convex_pieces(local))
     return BodyInfo(area=float(ell.area), a=float(ell.a), b=float(ell.b), e=float(ell.e),
                     offset=tuple(float(v) for v in offset), outline=local, pieces=pieces,
