@@ -36,6 +36,7 @@ def test_l_shape_offset_is_centroid_and_diagonal_axis():
     # In the principal frame the outline's first moments vanish and the axes are principal.
     from shapemotion.geometry import polygon_moments
     area, centroid, cov = polygon_moments(b.outline)
+    assert area == pytest.approx(5.0)
     assert centroid == pytest.approx((0, 0), abs=1e-12)
     assert abs(cov[0, 1]) < 1e-12 and cov[0, 0] >= cov[1, 1]
     assert b.convex_pieces == 2
