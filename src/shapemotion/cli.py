@@ -147,20 +147,155 @@ def cmd_run(args) -> int:
 
     sc = load_scenario(args.scenario)
     out = check_out_dir(args.out) if args.out else None
+    if (args.gif or args.png) and out is None:
+        raise UsageError("--gif/--png: need --out DIR to write into")
+    _render_options(args)
     result = run_scenario(sc, _overrides(args))
     rep = report.run_to_dict(result)
+    files = {}
     if out is not None:
-        write_outputs({out / "report.json": report.to_json(rep),
-                       out / "report.md": report.to_markdown(rep)})
+        files = {out / "report.json": report.to_json(rep),
+                 out / "report.md": report.to_markdown(rep)}
+    if out is not None and (args.gif or args.png):
+        opts = _render_options(args)
+        if args.gif:
+            files[out / "animation.gif"] = _gif_bytes(result, opts)
+        if args.png:
+            files[out / "figure.png"] = _png_bytes(result, opts)
+    if out is not None:
+        write_outputs(files)
     if args.format == "text" or out is None:
         sys.stdout.write(report.to_text(rep))
     elif args.format == "json":
         sys.stdout.write(report.to_json(rep))
-    if out is not None:
-        print(f"wrote {out / 'report.json'} and {out / 'report.md'}", file=sys.stderr)
+    if files:
+        print(f"wrote {', '.join(str(f) for f in files)}", file=sys.stderr)
     if args.fail_on_collision and result.collided:
         return EXIT_COLLISION
     return EXIT_OK
+
+
+def _parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--size: expected WIDTHxHEIGHT in pixels, got {text!r}") from None
+    if not (16 <= w <= 4096 and 16 <= h <= 4096):
+        raise UsageError(f"--size: each side must be in [16, 4096] pixels, got {text!r}")
+    return w, h
+
+
+def _render_options(args) -> dict:
+    if args.frames is not None and not 2 <= args.frames <= 5000:
+        raise UsageError(f"--frames: must be in [2, 5000], got {args.frames}")
+    if not 1 <= args.fps <= 100:
+        raise UsageError(f"--fps: must be in [1, 100], got {args.fps}")
+    if not 10 <= args.dpi <= 1200:
+        raise UsageError(f"--dpi: must be in [10, 1200], got {args.dpi}")
+    return {"size": _parse_size(args.size) if args.size else None, "dpi": args.dpi,
+            "fps": args.fps, "frames": args.frames}
+
+
+def _gif_bytes(result, opts) -> bytes:
+    from shapemotion import render
+
+    kw = {"fps": opts["fps"], "dpi": opts["dpi"]}
+    if opts["frames"]:
+        kw["frames"] = opts["frames"]
+    if opts["size"]:
+        kw["size"] = opts["size"]
+    return render.render_gif(result, **kw)
+
+
+def _png_bytes(result, opts) -> bytes:
+    from shapemotion import render
+
+    kw = {"dpi": opts["dpi"]}
+    if opts["size"]:
+        kw["size"] = opts["size"]
+    return render.render_png(result, **kw)
+
+
+def cmd_render(args) -> int:
+    """Render a scenario's motion off-screen to a GIF animation or a PNG figure."""
+    from shapemotion._io import atomic_write
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.scenario import load_scenario
+
+    suffix = args.output.lower().rsplit(".", 1)[-1] if "." in args.output else ""
+    if suffix not in ("gif", "png"):
+        raise UsageError(f"-o: the file must end in .gif or .png, got {args.output!r}")
+    opts = _render_options(args)
+    sc = load_scenario(args.scenario)
+    result = run_scenario(sc, _overrides(args))
+    data = _gif_bytes(result, opts) if suffix == "gif" else _png_bytes(result, opts)
+    atomic_write(args.output, data)
+    print(f"wrote {args.output}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_figures(args) -> int:
+    """Regenerate the paper's Figures 4-7 from the shipped paper scenarios."""
+    from pathlib import Path
+
+    from shapemotion import render
+    from shapemotion._io import check_out_dir, write_outputs
+
+    out = check_out_dir(args.out)
+    scen = Path(args.scenarios)
+    if not scen.is_dir():
+        raise UsageError(f"--scenarios: {scen} is not a directory")
+    figs = render.paper_figures(scen)
+    write_outputs({out / name: data for name, data in figs.items()})
+    print(f"wrote {len(figs)} figures to {out}: {', '.join(sorted(figs))}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    """Run every combination of e and weights; rank them in collision-avoidance terms."""
+    from shapemotion import study
+    from shapemotion._io import check_out_dir
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out)
+    e = _floats(args.e, "--e") if args.e else None
+    weights = parse_weight_sets(args.weights) if args.weights else None
+    frames = tuple(f.strip() for f in args.frame.split(",")) if args.frame else None
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: must be >= 1, got {args.workers}")
+    res = study.compare(sc, out=out, e=e, weights=weights, frames=frames, mover=args.mover,
+                        workers=args.workers, dask=args.dask, resume=args.resume)
+    failed = sum(1 for r in res.rows if r.get("error"))
+    note = " (interrupted: finished rows kept)" if res.interrupted else ""
+    print(f"wrote {out}/compare.csv, .json, .md, .png: {len(res.rows)} rows, {failed} failed"
+          f"{note}", file=sys.stderr)
+    return 130 if res.interrupted else EXIT_OK
+
+
+def cmd_optimize(args) -> int:
+    """Search weights, e and free control poses for the least objective that clears all."""
+    from shapemotion import optimize
+    from shapemotion._io import check_out_dir
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out)
+    problem = optimize.problem_from(sc, vary=args.vary, objective=args.objective,
+                                    clearance=args.clearance, budget=args.budget,
+                                    seed=args.seed, mover=args.mover)
+    res = optimize.optimize(sc, out=out, problem=problem, workers=args.workers or 1,
+                            dask=args.dask, gif=args.gif)
+    print(optimize.summary_line(res), file=sys.stderr)
+    return EXIT_OK
+
+
+def _add_render_options(p, default_frames=None):
+    p.add_argument("--frames", type=int, default=default_frames,
+                   help="GIF frames (default 120)")
+    p.add_argument("--fps", type=int, default=30, help="GIF frames per second (default 30)")
+    p.add_argument("--size", help="WIDTHxHEIGHT in pixels (default 600x600 GIF, 900x700 PNG)")
+    p.add_argument("--dpi", type=int, default=100, help="dots per inch (default 100)")
 
 
 def _add_motion_overrides(p):
@@ -185,7 +320,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"shapemotion {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    common = _Parser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show tracebacks of errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    _add = sub.add_parser
+
+    def add_parser(name, **kw):
+        return _add(name, parents=[common], **kw)
+
+    sub.add_parser = add_parser
 
     p = sub.add_parser("motion", help="print the sampled poses of a motion",
                        description=cmd_motion.__doc__)
@@ -212,7 +356,58 @@ def build_parser() -> argparse.ArgumentParser:
                    help="exit with code 1 when anything collides")
     p.add_argument("--format", choices=("text", "json", "none"), default="none",
                    help="also print the report to stdout (text is the default without --out)")
+    p.add_argument("--gif", action="store_true", help="also write DIR/animation.gif")
+    p.add_argument("--png", action="store_true", help="also write DIR/figure.png")
+    _add_render_options(p)
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("render", help="render a scenario to a GIF or PNG",
+                       description=cmd_render.__doc__)
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("-o", "--output", required=True, metavar="FILE",
+                   help="FILE.gif (animation) or FILE.png (figure)")
+    _add_render_options(p)
+    _add_motion_overrides(p)
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("figures", help="regenerate the paper's figures 4-7",
+                       description=cmd_figures.__doc__)
+    p.add_argument("--out", required=True, help="directory for the PNG files")
+    p.add_argument("--scenarios", default="scenarios",
+                   help="folder holding paper-two-poses.toml and paper-three-poses.toml")
+    p.set_defaults(func=cmd_figures)
+
+    p = sub.add_parser("compare", help="compare a grid of e and weights",
+                       description=cmd_compare.__doc__)
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--e", help="comma-separated e values (default: the [study] table)")
+    p.add_argument("--weights", help='weight sets "1,1,1;1,0.25,1;..." (default: [study])')
+    p.add_argument("--frame", help="start, world, or both as start,world")
+    p.add_argument("--mover", help="vary this mover only (default: every mover)")
+    p.add_argument("--out", required=True, help="directory for compare.csv/.json/.md/.png")
+    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS",
+                   help="run on an existing Dask cluster (needs shapemotion[dask])")
+    p.add_argument("--resume", action="store_true", help="skip rows already in compare.csv")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("optimize", help="optimise weights, e and free poses",
+                       description=cmd_optimize.__doc__)
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--out", required=True, help="directory for best.toml and optimize.*")
+    p.add_argument("--vary", action="append",
+                   help='what may change: weights[=LO:HI], e=LO:HI, "poses[1].y=LO:HI" '
+                        "(repeatable; default: the [optimize] table)")
+    p.add_argument("--objective", choices=("swept_area", "object_norm_length", "path_length",
+                                           "swept_overlap_area"))
+    p.add_argument("--clearance", type=float, help="margin every obstacle must keep")
+    p.add_argument("--budget", type=int, help="number of evaluations")
+    p.add_argument("--seed", type=int, help="random seed (same seed, same result)")
+    p.add_argument("--mover", help="the mover to optimise (default: the only one)")
+    p.add_argument("--workers", type=int, help="local processes (default 1)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run on an existing Dask cluster")
+    p.add_argument("--gif", action="store_true", help="also write the best motion's animation")
+    p.set_defaults(func=cmd_optimize)
     return parser
 
 
