@@ -191,9 +191,10 @@ def validate_polygon(vertices, name: str = "vertices") -> np.ndarray:
 
     Notes
     -----
-    Simplicity is decided by GEOS (``shapely.is_simple``, a sweep with robust
-    predicates, about 0.1 s for 10,000 vertices); only a failing polygon pays for
-    locating the offending pair of edges.
+    Simplicity is decided by GEOS (``shapely.is_simple``, robust predicates): for
+    10,000 vertices about 3 ms for a smooth outline and 0.15 s for a very spiky
+    one. Only a failing polygon pays for locating the offending pair of edges
+    (up to ~0.7 s at that size).
 
     Examples
     --------
@@ -403,7 +404,7 @@ class InertiaEllipse:
     Attributes
     ----------
     area : float
-        Area of the polygon (> 0), equal to ``π a b / 4`` only for ellipses.
+        Area of the polygon (> 0); it equals ``π a b`` only for an ellipse.
     centroid : tuple of float
         Area centroid, in the vertex frame.
     a, b : float
@@ -756,7 +757,7 @@ def ellipse_vertices(a, b, segments=64, center=(0.0, 0.0), angle=0.0) -> np.ndar
 
 
 def _capsule(p, q, r: float, segments: int) -> np.ndarray:
-    p, q = _center(p, "a"), _center(q, "b")
+    p, q = _center(p, "Segment.a"), _center(q, "Segment.b")
     d = q - p
     length = math.hypot(d[0], d[1])
     if length == 0.0:
