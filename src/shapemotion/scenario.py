@@ -223,6 +223,17 @@ def scenario_from_dict(data, source: str = "<dict>") -> Scenario:
     ------
     ScenarioError
         For anything that is not a valid scenario.
+
+    Examples
+    --------
+    >>> plank = {"name": "plank", "body": {"type": "box", "size": [4, 0.4]},
+    ...          "poses": [[2, 4, 0], [20, 10, -60]]}
+    >>> scenario_from_dict({"movers": [plank]}).movers[0].poses[1]
+    (20.0, 10.0, -1.0471975511965976)
+    >>> scenario_from_dict({"movers": [{**plank, "weights": [1, -1]}]}, source="x.toml")
+    Traceback (most recent call last):
+    ...
+    shapemotion.scenario.ScenarioError: x.toml: movers[0].weights[1]: must be > 0, got -1
     """
     src = str(source)
     synthetic = src.startswith("<") and src.endswith(">")
@@ -339,7 +350,10 @@ def _int(value, path: str, lo: int, hi: int | None = None, limit: str = "") -> i
 def _array(value, path: str, lo: int = 0, hi: int | None = None, *, item: str = "items",
            limit: str = "") -> list:
     if not isinstance(value, list | tuple):
-        raise _Bad(path, f"must be an array, got {_got(value)}")
+        hint = ""
+        if isinstance(value, dict) and path in ("movers", "obstacles", "props"):
+            hint = f"; write each entry as a [[{path}]] table"
+        raise _Bad(path, f"must be an array, got {_got(value)}{hint}")
     if len(value) < lo:
         raise _Bad(path, f"need at least {lo} {item}, got {len(value)}")
     if hi is not None and len(value) > hi:
@@ -510,8 +524,10 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
 
     if "movers" not in top:
         raise _Bad("movers", "missing: a scenario needs at least one [[movers]] table")
-    raw_movers = _array(top["movers"], "movers", 1, LIMITS["movers"], item="movers",
+    raw_movers = _array(top["movers"], "movers", 0, LIMITS["movers"], item="movers",
                         limit="the movers limit")
+    if not raw_movers:
+        raise _Bad("movers", "a scenario needs at least one mover, got none")
     names: dict[str, str] = {}
 
     def claim(nm: str, path: str) -> None:
