@@ -837,7 +837,7 @@ def compare_outputs(scenario: Scenario, result: StudyResult, *, out,
     outputs: dict[Path, str | bytes] = {
         out / CSV_NAME: rows_to_csv(rows),
         out / JSON_NAME: text,
-        out / MD_NAME: "\n".join(head) + rows_to_markdown(rows),
+        out / MD_NAME: "\n".join(head) + "\n" + rows_to_markdown(rows),
     }
     if png:
         from shapemotion import render
