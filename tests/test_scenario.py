@@ -772,3 +772,28 @@ def test_crates_are_in_the_pushers_way():
         crate = shapely.Polygon(geometry.outline(p.shape))
         assert start.distance(crate) > 0.5  # not touching at the start
         assert _clearance(placed, crate) == 0.0  # but pushed later
+
+
+# --------------------------------------------------------------------------- documentation
+
+DOCS = (ROOT / "docs" / "scenarios.md").read_text(encoding="utf-8")
+
+
+def test_the_documented_example_loads(tmp_path):
+    block = DOCS.split("## Example", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    sc = load_text(tmp_path, block, "narrow-gap.toml")
+    assert sc.name == "narrow-gap" and sc.optimize.poses[0].index == 1
+    VALIDATOR.validate(tomllib.loads(block))
+
+
+def test_every_key_is_documented():
+    import shapemotion.scenario as mod
+
+    keys = {*mod._TOP_KEYS, *mod._MOVER_KEYS, *mod._PLAYBACK_KEYS, *mod._STUDY_KEYS,
+            *mod._OPTIMIZE_KEYS, *mod._VARY_POSE_KEYS, "type", "mass", "friction",
+            "elasticity", "weights", "e", "poses[i]"}
+    keys |= {k for ks in mod._SHAPE_KEYS.values() for k in ks}
+    missing = sorted(k for k in keys if f"`{k}" not in DOCS and f'"{k}"' not in DOCS)
+    assert not missing
+    for kinds in (mod.BODY_TYPES, mod.OBSTACLE_TYPES, mod.PROP_TYPES, mod.OBJECTIVES):
+        assert all(f"`{k}`" in DOCS for k in kinds)

@@ -624,10 +624,12 @@ def _mover(value, path: str) -> Mover:
 
 def _e(value, path: str) -> float:
     x = _num(value, path)
-    try:
-        return check_e(x, "e")
-    except ValueError as exc:
-        raise _Bad(path, str(exc).removeprefix("e: ")) from None
+    if x > 1:
+        raise _Bad(path, f"must be in (0, 1], got {_got(value)}; e = b/a > 1 means the axes "
+                         f"are swapped (use e = {1 / x:.6g} with the major axis as U)")
+    if not x > 0:
+        raise _Bad(path, f"must be in (0, 1], got {_got(value)}")
+    return check_e(x)
 
 
 def _body_ellipse(mover: Mover, path: str) -> geometry.InertiaEllipse:
