@@ -304,6 +304,18 @@ def test_resume_refuses_results_of_another_scenario(tmp_path):
                       **grid)
 
 
+def test_resume_refuses_rows_made_varying_another_mover(tmp_path):
+    sc = TINY.replace(movers=(_bar("a"), _bar("b", poses=(
+        (0.0, 5.0, 0.0), (4.0, 7.0, 0.0), (8.0, 5.0, 0.0)))), obstacles=())
+    study.compare(sc, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,), mover="a")
+    with pytest.raises(ValueError, match="written varying --mover a, this study varies every"):
+        study.compare(sc, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
+                      resume=True)
+    again = study.compare(sc, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
+                          mover="a", resume=True)
+    assert [r["mover"] for r in again.rows] == ["a"]
+
+
 def test_interrupt_in_process_keeps_finished_rows_and_resume_completes(tmp_path, monkeypatch,
                                                                        baseline):
     real = pipeline.run_scenario

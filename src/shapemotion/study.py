@@ -851,19 +851,35 @@ def compare_outputs(scenario: Scenario, result: StudyResult, *, out,
     return outputs
 
 
-def _resume_rows(scenario: Scenario, out: Path) -> list[dict]:
+def _resume_rows(scenario: Scenario, out: Path, mover: str | None) -> list[dict]:
+    """Rows of an earlier compare in ``out`` that this one may reuse.
+
+    Refused when compare.json says they were made for other scenario content
+    (or shapemotion version), or, with several movers, with another ``--mover``
+    (varying one mover or all of them gives different runs for equal rows).
+    """
     csv_path, json_path = out / CSV_NAME, out / JSON_NAME
     if not csv_path.exists():
         return []
     if json_path.exists():
         try:
-            old = json.loads(json_path.read_text(encoding="utf-8")).get("fingerprint")
+            old = json.loads(json_path.read_text(encoding="utf-8"))
+            old_print = old.get("fingerprint")
+            old_mover = (old.get("grid") or {}).get("mover")
         except (OSError, ValueError, AttributeError):
-            old = None
-        if old is not None and old != fingerprint(scenario):
+            old_print = old_mover = None
+        if old_print is not None and old_print != fingerprint(scenario):
             raise ValueError(
                 f"--resume: {csv_path} was written for another version of this scenario "
                 "(or of shapemotion); remove it or leave out --resume"
+            )
+        if len(scenario.movers) > 1 and old_print is not None and old_mover != mover:
+            def said(m):
+                return "every mover" if m is None else f"--mover {m}"
+
+            raise ValueError(
+                f"--resume: {csv_path} was written varying {said(old_mover)}, this study "
+                f"varies {said(mover)}; give the same --mover, or leave out --resume"
             )
     try:
         return rows_from_csv(csv_path.read_text(encoding="utf-8"))
@@ -890,7 +906,8 @@ def compare(scenario: Scenario, *, out, e=None, weights=None, frames=None,
     points = grid_points(scenario, e=e, weights=weights, frames=frames, mover=mover)
     if dask is None:
         _check_workers(workers)
-    done = _resume_rows(scenario, out) if resume else []
+    varied = points[0].mover if points else mover
+    done = _resume_rows(scenario, out, varied) if resume else []
     result = run_study(scenario, points, workers=workers, dask=dask, progress=progress,
                        skip=done)
     write_outputs(compare_outputs(scenario, result, out=out, points=points, png=png))
