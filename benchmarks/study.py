@@ -10,14 +10,17 @@ prints the median rows/s of each and their ratio (target: 2 workers >= 1.7x).
 To explain a ratio below target it also prints what bounds it: the pool
 start-up alone, the spread of the per-row times (15 rows on 2 workers cannot
 split evenly; the bound is the makespan of handing rows out in grid order,
-which is what the pool does) and the load average (other processes on the
-two cores take time from the workers but hardly from the 1-worker run).
+which is what the pool does), the CPU time per row with 1 and 2 workers
+(equal when the pool adds no work: no re-imports, no pickling cost) and the
+load average (other processes on the two cores take time from the workers
+but hardly from the 1-worker run).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import sys
 import time
@@ -31,6 +34,13 @@ WEIGHTS = ((1.0, 1.0, 1.0), (1.0, 0.25, 1.0), (1.0, 5.0, 1.0))
 
 def _noop(x):
     return x
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished (joined) children."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def greedy_makespan(durations, workers: int) -> float:
@@ -64,12 +74,15 @@ def main(argv=None) -> int:
         per_row.append(time.perf_counter() - t0)
 
     times: dict[int, list[float]] = {1: [], 2: []}
+    cpu: dict[int, list[float]] = {1: [], 2: []}
     reference = None
     for _ in range(repeats):
         for workers in (1, 2):
+            c0 = _cpu()
             t0 = time.perf_counter()
             res = study.run_study(sc, points, workers=workers, progress=False)
             times[workers].append(time.perf_counter() - t0)
+            cpu[workers].append(_cpu() - c0)
             if reference is None:
                 reference = res.rows
             elif res.rows != reference:
@@ -98,6 +111,9 @@ def main(argv=None) -> int:
           f"rows {min(per_row) * 1e3:.0f}-{max(per_row) * 1e3:.0f} ms "
           f"(sum {serial:.2f} s), best ratio for grid-order scheduling {bound:.2f}x; "
           f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    c1, c2 = (statistics.median(cpu[w]) / rows * 1e3 for w in (1, 2))
+    print(f"  CPU/row  : 1 worker {c1:.0f} ms, 2 workers {c2:.0f} ms (parent + workers); "
+          f"equal CPU but a low ratio means the cores were busy with other work")
     return 0
 
 
