@@ -127,6 +127,8 @@ class StudyResult:
 def _as_tuple(value):
     if value is None:
         return None
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
     if isinstance(value, str | float | int):
         return (value,)
     out = tuple(value)
