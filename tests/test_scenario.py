@@ -171,6 +171,23 @@ def test_directory_given_as_file(tmp_path):
 def test_not_a_path():
     with pytest.raises(ScenarioError, match="expected a file path"):
         load_scenario(3.5)
+    with pytest.raises(ScenarioError, match="cannot read: embedded null"):
+        load_scenario("a\0b.toml")
+
+
+def test_unreadable_file(tmp_path):
+    import os
+
+    path = tmp_path / "locked.toml"
+    path.write_text("x = 1\n")
+    path.chmod(0)
+    try:
+        if os.access(path, os.R_OK):
+            pytest.skip("running with privileges that ignore file modes")
+        with pytest.raises(ScenarioError, match="cannot read: Permission denied"):
+            load_scenario(path)
+    finally:
+        path.chmod(0o600)
 
 
 def test_a_byte_order_mark_is_accepted(tmp_path):

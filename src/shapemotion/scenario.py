@@ -185,6 +185,8 @@ def load_scenario(path) -> Scenario:
         raise ScenarioError(file, None, "is a directory, not a scenario file") from None
     except OSError as exc:
         raise ScenarioError(file, None, f"cannot read: {exc.strerror or exc}") from None
+    except ValueError as exc:  # e.g. an embedded NUL character in the path
+        raise ScenarioError(repr(file), None, f"cannot read: {exc}") from None
     if len(raw) > MAX_FILE_BYTES:
         raise ScenarioError(file, None, f"larger than the limit of {MAX_FILE_BYTES} bytes")
     try:
