@@ -53,6 +53,7 @@ from shapemotion.poses import compose
 __all__ = [
     "BODY_TYPES",
     "DEFAULT_WEIGHT_RANGE",
+    "MAX_BUDGET",
     "OBJECTIVES",
     "OBSTACLE_TYPES",
     "PROP_TYPES",
