@@ -213,10 +213,17 @@ class _Scene:
         self.duration = float(getattr(pb, "duration", 1.0) or 1.0)
         self.obstacles = [(o.name, *_shape_geometry(o.shape)) for o in sc.obstacles]
         self.movers = list(result.movers)
+        #: (name, initial world outline, recorded path or None, transform at s = 1)
         self.props = []
+        results = list(getattr(result, "props", ()) or ())
         for i, p in enumerate(getattr(sc, "props", ()) or ()):
             _, geom = _shape_geometry(p.shape)
-            self.props.append((p.name, geom, _prop_path(result, i)))
+            path = _prop_path(result, i)
+            if path is not None:
+                final = _prop_transforms(path, np.ones(1))[0]
+            else:
+                final = _final_transform(geom, results[i] if i < len(results) else None)
+            self.props.append((p.name, geom, path, final))
 
     def bounds(self, extra: Sequence[np.ndarray] = ()) -> tuple[float, float, float, float]:
         pts = [g for _, _, g in self.obstacles]
@@ -226,7 +233,8 @@ class _Scene:
             pts.append(_place(m.body.outline, m.motion.control).reshape(-1, 2))
             pts.extend(np.asarray(c.point, dtype=np.float64)[None, :] for c in _contacts(m)
                        if c.point is not None)
-        for _, geom, path in self.props:
+        for _, geom, path, final in self.props:
+            pts.append(_transform_points(final, geom).reshape(-1, 2))
             if path is None:
                 pts.append(geom)
             else:
@@ -238,6 +246,22 @@ class _Scene:
         span = max(float(np.max(hi - lo)), 1e-9)
         pad = 0.04 * span
         return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
+
+
+def _final_transform(geom: np.ndarray, prop_result) -> np.ndarray:
+    """The rigid transform carrying a prop's initial outline to its final one.
+
+    From ``PropResult.final_pose``, the pose of the prop's centroid frame, which
+    starts at ``(cx, cy, 0)``; the identity when it is unknown.
+    """
+    from shapemotion import geometry
+    from shapemotion.poses import compose
+
+    final = getattr(prop_result, "final_pose", None)
+    if final is None:
+        return np.zeros(3)
+    _, c, _ = geometry.polygon_moments(geom)
+    return compose(np.asarray(final, dtype=np.float64), np.array([-c[0], -c[1], 0.0]))
 
 
 def _transform_points(tr: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -287,7 +311,7 @@ class _Raster:
         w, h = size
         self.w, self.h = w, h
         scale = min(w, h) / 600.0
-        self.font_px = max(8, round(15 * scale))
+        self.font_px = max(11, round(15 * scale))
         # Margins in pixels: tick labels left and below, the title and caption above.
         band = min(2.4 * self.font_px + 4, 0.3 * h)
         left, bottom = min(52 * max(scale, 0.7), 0.2 * w), min(34 * max(scale, 0.7), 0.2 * h)
@@ -303,7 +327,7 @@ class _Raster:
         ax.set_xlim(cx - 0.5 * unit * aw, cx + 0.5 * unit * aw)
         ax.set_ylim(cy - 0.5 * unit * ah, cy + 0.5 * unit * ah)
         pt = 72.0 / dpi  # points per pixel
-        ax.tick_params(labelsize=max(7.0, 11 * scale) * pt, color="0.3", labelcolor="0.2",
+        ax.tick_params(labelsize=max(8.0, 11 * scale) * pt, color="0.3", labelcolor="0.2",
                        length=3)
         ax.grid(True, color="0.9", linewidth=0.8)
         ax.set_axisbelow(True)
@@ -323,7 +347,8 @@ class _Raster:
         r0, r1 = max(0, math.ceil(h - y1)), min(h, math.floor(h - y0))
         c0, c1 = max(0, math.ceil(x0)), min(w, math.floor(x1))
         inside[r0:r1, c0:c1] = True
-        self.free = inside & (self.index == _IDX["background"])
+        # The trail covers the background and the light grid lines.
+        self.free = inside & (grey >= 200)
         self.caption_xy = (6, 4 + 1.25 * self.font_px)
         self.px_per_unit = float(math.hypot(m[0, 0], m[1, 0]))
         fig.clf()
@@ -468,7 +493,7 @@ def render_gif(result, *, frames: int = 120, fps: float = 30, size=(600, 600), d
         stamps = raster.px(_place(m.body.outline, m.motion.poses_at(np.concatenate(sub))))
         trail_px.append(np.split(stamps, np.cumsum(counts)[:-1]))
     props_px = []
-    for _, geom, path in scene.props:
+    for _, geom, path, _ in scene.props:
         props_px.append(raster.px(_transform_points(_prop_transforms(path, s), geom)))
     hit, points = _frame_contacts(scene.movers, s, [o[0] for o in scene.obstacles])
 
@@ -659,24 +684,25 @@ def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
             ax.plot(pts[:, 0], pts[:, 1], "X", mfc="white", mec="black", ms=9, mew=1.2,
                     ls="none", zorder=6, label="contact points" if not labelled else None)
             labelled = True
-    for _, geom, path in scene.props:
-        ax.add_patch(Polygon(geom if path is None else
-                             _transform_points(_prop_transforms(path, np.zeros(1)), geom)[0],
-                             closed=True, fill=False, edgecolor=_OI["green"], ls=":", zorder=3))
-        if path is not None:
-            end = _transform_points(_prop_transforms(path, np.ones(1)), geom)[0]
-            ax.add_patch(Polygon(end, closed=True, facecolor=_OI["green"], alpha=0.6,
-                                 edgecolor=_OI["green"], zorder=3))
-    x0, x1, y0, y1 = scene.bounds()
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
+    for k, (_, geom, path, final) in enumerate(scene.props):
+        start = geom if path is None else _transform_points(
+            _prop_transforms(path, np.zeros(1)), geom)[0]
+        ax.add_patch(Polygon(start, closed=True, fill=False, edgecolor=_OI["green"], ls=":",
+                             lw=1.2, zorder=3, label="props at the start" if k == 0 else None))
+        ax.add_patch(Polygon(_transform_points(final, geom)[0], closed=True,
+                             facecolor=_OI["green"], alpha=0.6, edgecolor=_OI["green"], zorder=3,
+                             label="props at the end" if k == 0 else None))
+    bounds = scene.bounds()
+    ax.set_xlim(bounds[0], bounds[1])
+    ax.set_ylim(bounds[2], bounds[3])
     ax.grid(True, color="0.92")
     ax.set_axisbelow(True)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     title = scene.name or "motion"
-    ax.set_title(f"{title}: path, control polygon, swept region and the body at 11 poses",
+    region = ("swept region, " if any(getattr(getattr(m, "swept", None), "geometry", None)
+                                      is not None for m in scene.movers) else "")
+    ax.set_title(f"{title}: path, control polygon, {region}the body at 11 evenly spaced s",
                  fontsize=10)
     handles = ax.get_legend_handles_labels()[0]
     if touched:
@@ -684,7 +710,19 @@ def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
                              label="obstacle touched"))
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     fig.tight_layout()
+    _equal_fill(fig, ax, bounds)
     return _png(fig)
+
+
+def _equal_fill(fig, ax, bounds) -> None:
+    """Equal x and y scales, widening the data box to the laid-out axes."""
+    pos = ax.get_position()
+    aw, ah = pos.width * fig.bbox.width, pos.height * fig.bbox.height
+    x0, x1, y0, y1 = bounds
+    unit = max((x1 - x0) / aw, (y1 - y0) / ah)
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    ax.set_xlim(cx - 0.5 * unit * aw, cx + 0.5 * unit * aw)
+    ax.set_ylim(cy - 0.5 * unit * ah, cy + 0.5 * unit * ah)
 
 
 # --------------------------------------------------------------------------- paper figures
@@ -886,14 +924,15 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     """Three panels comparing the motions of a study.
 
     (a) every centroid path over the obstacles, coloured by e (cividis),
-    colliding ones dashed with a × at their end; (b) swept area against e,
+    colliding ones dashed; (b) swept area against e (× collided),
     one line per weight set (and frame, and mover when there are several);
     (c) minimum clearance against e, with a zero line.
 
     Parameters
     ----------
     rows : list of dict
-        Keys ``mover, e, weights`` (str such as ``"1,0.25,1"``), ``frame,
+        Keys ``mover, e, weights`` (str such as ``"1,0.25,1"``, or a sequence of
+        numbers), ``frame,
         collided, min_clearance`` (float or None), ``swept_area`` (float or None).
     paths : list of dict
         Keys ``mover, e, weights, collided, xy`` ((K, 2) centroid path).
@@ -907,7 +946,7 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     """
     from matplotlib import colormaps
     from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
+    from matplotlib.colors import ListedColormap, Normalize
     from matplotlib.lines import Line2D
     from matplotlib.patches import Polygon
 
@@ -919,7 +958,8 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     if hi - lo < 1e-12:
         lo, hi = lo - 0.05, hi + 0.05
     norm = Normalize(lo, hi)
-    cmap = colormaps["cividis"]
+    # cividis without its palest yellows, which vanish on white.
+    cmap = ListedColormap(colormaps["cividis"](np.linspace(0.0, 0.82, 256)), "cividis_dark")
     fig = _figure((w, h), dpi)
     ax_a, ax_b, ax_c = fig.subplots(1, 3, gridspec_kw={"width_ratios": (1.25, 1, 1)})
 
@@ -936,9 +976,7 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
             continue
         col = cmap(norm(float(p["e"])))
         bad = bool(p.get("collided"))
-        ax_a.plot(xy[:, 0], xy[:, 1], color=col, lw=1.4, ls="--" if bad else "-")
-        if bad:
-            ax_a.plot(xy[-1, 0], xy[-1, 1], "x", color=_OI["vermillion"], ms=7, mew=2)
+        ax_a.plot(xy[:, 0], xy[:, 1], color=col, lw=1.4, ls=(0, (4, 2)) if bad else "-")
     ax_a.set_aspect("equal", adjustable="datalim")
     ax_a.autoscale_view()
     ax_a.set_title("(a) centroid paths, coloured by e", fontsize=10)
@@ -946,14 +984,16 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     ax_a.set_ylabel("y")
     fig.colorbar(ScalarMappable(norm, cmap), ax=ax_a, label="e", shrink=0.85)
     ax_a.legend(handles=[Line2D([], [], color="0.3", ls="-", label="clear"),
-                         Line2D([], [], color="0.3", ls="--", marker="x", mec=_OI["vermillion"],
-                                label="collided")], fontsize=7.5, loc="best")
+                         Line2D([], [], color="0.3", ls=(0, (4, 2)), label="collided")],
+                fontsize=7.5, loc="best")
 
     movers = {str(r.get("mover")) for r in rows}
     frames = {str(r.get("frame")) for r in rows}
     groups: dict[tuple, list] = {}
     for r in rows:
-        key = (str(r.get("mover")), str(r.get("weights")), str(r.get("frame")))
+        wts = r.get("weights")
+        wts = wts if isinstance(wts, str) else _fmt_w(wts)
+        key = (str(r.get("mover")), wts, str(r.get("frame")))
         groups.setdefault(key, []).append(r)
     colours = [_OI[k] for k in ("blue", "orange", "green", "purple", "sky", "vermillion",
                                 "yellow", "dark")]
@@ -974,8 +1014,8 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
                 continue
             ax.plot(e, y, "-o", color=col, ms=4, lw=1.4, label=label)
             if bad.any():
-                ax.plot(e[bad], y[bad], "x", color=_OI["vermillion"], ms=8, mew=2)
-    ax_b.set_title("(b) swept area against e", fontsize=10)
+                ax.plot(e[bad], y[bad], "x", color="black", ms=8, mew=1.8, zorder=5)
+    ax_b.set_title("(b) swept area against e (× collided)", fontsize=10)
     ax_b.set_xlabel("e")
     ax_b.set_ylabel("swept area")
     ax_c.axhline(0.0, color="black", lw=0.9)
