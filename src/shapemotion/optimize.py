@@ -575,7 +575,10 @@ class _Recorder:
         todo = list(new.values())
         stop = len(todo) > self.left
         todo = todo[:max(self.left, 0)]
-        if todo:
+        if todo and self.mapper is _serial_map:
+            for x in todo:  # one by one, so Ctrl-C keeps every finished evaluation
+                self.record(x, self.evaluator(x))
+        elif todo:
             outcomes = list(self.mapper(self.evaluator, todo))
             for x, o in zip(todo, outcomes, strict=True):
                 self.record(x, o)
