@@ -15,7 +15,17 @@ import pytest
 from PIL import Image, ImageDraw
 
 from shapemotion import render
-from shapemotion.model import Box, Circle, Mover, Obstacle, Overrides, Playback, Prop, Scenario
+from shapemotion.model import (
+    Box,
+    Circle,
+    Mover,
+    Obstacle,
+    Overrides,
+    Playback,
+    Prop,
+    Scenario,
+    Segment,
+)
 from shapemotion.pipeline import run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -150,6 +160,31 @@ def test_trail_is_continuous_between_sparse_frames(hit):
     assert inside.sum() > 2000
     white = np.all(f == np.array(render.PALETTE["background"], np.uint8), axis=-1)
     assert white[inside].sum() == 0
+
+
+def test_gif_encoded_in_chunks_equals_one_piece(hit, monkeypatch):
+    kw = {"frames": 7, "size": (64, 48), "progress": False}
+    whole = render.render_gif(hit, **kw)
+    monkeypatch.setattr(render, "_GIF_CHUNK", 3)  # chunks of 3, 3 and 1 frames
+    pieces = render.render_gif(hit, **kw)
+    im = Image.open(io.BytesIO(pieces))
+    assert im.n_frames == 7
+    assert im.info["loop"] == 0
+    assert np.array_equal(frames_rgb(pieces), frames_rgb(whole))
+
+
+def test_two_movers_segment_wall_and_palette_colours():
+    d = DEG
+    a = Mover("a", Box((2.0, 0.4)), ((0, 0, 0), (6, 3, -20 * d), (10, 0, -40 * d)),
+              (1.0, 1.0, 1.0))
+    b = Mover("b", Box((1.0, 0.5)), ((0, 6, 0), (10, 6, 30 * d)), (1.0, 1.0), e=0.5)
+    sc = Scenario("two", (a, b), (Obstacle("wall", Segment((-2, -2), (12, -2))),
+                                  Obstacle("cap", Segment((-2, 8), (12, 8), 0.2))))
+    res = run_scenario(sc, measures=False)
+    f = frames_rgb(render.render_gif(res, frames=5, size=(160, 140), progress=False))
+    for name in ("mover", "mover2", "trail", "trail2", "obstacle", "obstacle_edge"):
+        assert has(f[-1], name), name
+    assert_figure(render.render_png(res, size=(300, 240)), (300, 240))
 
 
 def test_gif_progress_bar(hit, capsys):

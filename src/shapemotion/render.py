@@ -86,6 +86,7 @@ _MOVER_MPL = (_OI["blue"], _OI["orange"], _OI["purple"], _OI["sky"])
 # than this many pixels between stamps, so the trail is continuous.
 _TRAIL_STEP_PX = 1.25
 _MAX_SUBSTEPS = 512  # per frame and mover
+_GIF_CHUNK = 64  # frames encoded at a time
 
 
 # --------------------------------------------------------------------------- helpers
@@ -511,7 +512,9 @@ def render_gif(result, *, frames: int = 120, fps: float = 30, size=(600, 600), d
     else:
         e_text = "e: " + ", ".join(f"{m.name} {e}" for m, e in zip(scene.movers, es, strict=True))
 
-    out = np.empty((frames, h, w), dtype=np.uint8)
+    digits = max(3, math.ceil(math.log10(max(frames - 1, 1))))  # distinct captions
+    chunk = np.empty((min(frames, _GIF_CHUNK), h, w), dtype=np.uint8)
+    parts: list[bytes] = []
     bar = _progress_bar(progress, frames)
     try:
         for k in range(frames):
@@ -544,15 +547,56 @@ def render_gif(result, *, frames: int = 120, fps: float = 30, size=(600, 600), d
                 d.ellipse((u - dot_r, v - dot_r, u + dot_r, v + dot_r), fill=_IDX["contact"],
                           outline=_IDX["text"])
             t = s[k] * scene.duration
-            d.text(raster.caption_xy, f"s = {s[k]:.3f}    t = {t:.2f} s    {e_text}",
+            d.text(raster.caption_xy, f"s = {s[k]:.{digits}f}    t = {t:.2f} s    {e_text}",
                    fill=_IDX["text"], font=font)
-            out[k] = np.asarray(img)
+            chunk[k % _GIF_CHUNK] = np.asarray(img)
+            if k % _GIF_CHUNK == _GIF_CHUNK - 1 or k == frames - 1:
+                n = k % _GIF_CHUNK + 1
+                parts.append(iio.imwrite(
+                    "<bytes>", chunk[:n], extension=".gif", plugin="pillow", mode="L",
+                    is_batch=True, palette=_palette_bytes(), duration=1000.0 / fps, loop=0,
+                    optimize=False))
             bar.update(1)
     finally:
         bar.close()
-    return iio.imwrite("<bytes>", out, extension=".gif", plugin="pillow", mode="L",
-                       is_batch=True, palette=_palette_bytes(), duration=1000.0 / fps, loop=0,
-                       optimize=False)
+    return _join_gifs(parts)
+
+
+def _gif_split(data: bytes) -> tuple[bytes, bytes]:
+    """Split a GIF into its head (header, colour table, extensions before the
+    first frame) and its frame blocks (without the trailer)."""
+    if data[:6] not in (b"GIF87a", b"GIF89a") or data[-1:] != b"\x3b":
+        raise ValueError("not a complete GIF")
+    pos = 13
+    flags = data[10]
+    if flags & 0x80:
+        pos += 3 * (2 << (flags & 7))
+    while pos < len(data):
+        block = data[pos]
+        if block == 0x2C or block == 0x3B or (block == 0x21 and data[pos + 1] == 0xF9):
+            break  # an image, the end, or a frame's graphic control extension
+        if block != 0x21:
+            raise ValueError(f"unexpected GIF block 0x{block:02x} at byte {pos}")
+        pos += 2
+        while data[pos] != 0:  # data sub-blocks
+            pos += data[pos] + 1
+        pos += 1
+    return data[:pos], data[pos:-1]
+
+
+def _join_gifs(parts: list[bytes]) -> bytes:
+    """One GIF from GIFs encoded in chunks with the same size, palette and loop.
+
+    Encoding in chunks keeps memory at one chunk of frames (Pillow's writer holds
+    every frame it is given until it is done).
+    """
+    if len(parts) == 1:
+        return parts[0]
+    head, body = _gif_split(parts[0])
+    out = [head, body]
+    out.extend(_gif_split(p)[1] for p in parts[1:])
+    out.append(b"\x3b")
+    return b"".join(out)
 
 
 class _NoBar:
