@@ -1,0 +1,113 @@
+"""Playback benchmarks: detection throughput, and time against the obstacle count.
+
+Run with ``python benchmarks/playback.py``. Two noisy cores: every figure is the
+median of several repeats.
+
+(1) Poses per second of :func:`shapemotion.playback.play` (detection; no props)
+    against a plain loop of ``Space.shape_query`` over the same poses, in the
+    same space, when nothing is near the path. Target: ratio >= 0.5.
+(2) Time of ``play`` with 10, 100, 1,000 and 10,000 obstacles scattered away
+    from the path plus a few near it. Target: 10,000 / 10 <= 3.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import pymunk
+
+from shapemotion import model
+from shapemotion import playback as pb
+from shapemotion.geometry import box_vertices
+
+SQUARE = box_vertices(0.5, 0.5)
+R_MAX = float(np.hypot(0.25, 0.25))
+
+
+def straight(p0, p1):
+    p0 = np.asarray(p0, dtype=np.float64)
+    p1 = np.asarray(p1, dtype=np.float64)
+    return lambda s: p0 + np.asarray(s, dtype=np.float64)[:, None] * (p1 - p0)
+
+
+def track(samples: int) -> pb.Track:
+    # 20 units along x while turning one full turn: the path is y = 0.
+    return pb.Track("box", (SQUARE,), R_MAX, straight((-10.0, 0.0, 0.0), (10.0, 0.0, 2 * np.pi)),
+                    samples, 1e-3 * 2 * R_MAX)
+
+
+def scattered(n: int, seed: int = 0, near: int = 3) -> list[model.Obstacle]:
+    """n obstacles: ``near`` of them 1 unit off the path, the rest at |y| >= 3."""
+    rng = np.random.default_rng(seed)
+    obs = [model.Obstacle(f"near{k}", model.Circle((-6.0 + 6.0 * k, 1.2), 0.2))
+           for k in range(min(near, n))]
+    side = int(np.ceil(np.sqrt(n)))
+    while len(obs) < n:
+        x = rng.uniform(-12.0, 12.0)
+        y = rng.uniform(3.0, 3.0 + 0.5 * side) * rng.choice([-1.0, 1.0])
+        shape = (model.Circle((x, y), 0.15) if len(obs) % 2 else
+                 model.Box((0.3, 0.2), center=(x, y), angle=float(rng.uniform(0, np.pi))))
+        obs.append(model.Obstacle(f"o{len(obs)}", shape))
+    return obs
+
+
+def median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def plain_loop(t: pb.Track, obstacles) -> float:
+    """Seconds of a bare ``shape_query`` loop over the same poses in the same space."""
+    scene = pb.build_space([t], obstacles)
+    body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    shapes = [pymunk.Poly(body, [tuple(q) for q in p.tolist()]) for p in t.pieces]
+    poses = t.poses_at(np.linspace(0.0, 1.0, t.samples)).tolist()
+    space = scene.space
+    t0 = time.perf_counter()
+    for x, y, th in poses:
+        body.position = (x, y)
+        body.angle = th
+        for sh in shapes:
+            space.shape_query(sh)
+    return time.perf_counter() - t0
+
+
+def throughput(samples: int = 50_000, repeats: int = 7) -> None:
+    t = track(samples)
+    obstacles = scattered(200, near=0)  # nothing within 2.5 units of the path
+    res = pb.play([t], obstacles)
+    m = res.movers[0]
+    base = statistics.median(plain_loop(t, obstacles) for _ in range(repeats))
+    ours = median_time(lambda: pb.play([t], obstacles), repeats)
+    print(f"(1) {samples} poses, 200 obstacles, none near: queries {m.queries}, "
+          f"clearance {m.clearance.min:.4f}")
+    print(f"    plain shape_query loop: {samples / base:,.0f} poses/s ({base * 1e3:.1f} ms)")
+    print(f"    play():                 {samples / ours:,.0f} poses/s ({ours * 1e3:.1f} ms)")
+    print(f"    ratio {base / ours:.2f} (target >= 0.5)")
+
+
+def scaling(samples: int = 2_000, repeats: int = 5) -> None:
+    t = track(samples)
+    rows = []
+    for n in (10, 100, 1_000, 10_000):
+        obstacles = scattered(n)
+        res = pb.play([t], obstacles)
+        m = res.movers[0]
+        sec = median_time(lambda obstacles=obstacles: pb.play([t], obstacles), repeats)
+        rows.append((n, sec, m.queries, m.clearance.min, m.collided))
+    print(f"(2) {samples} samples, obstacles scattered away from the path plus 3 near it")
+    for n, sec, q, c, hit in rows:
+        print(f"    {n:>6} obstacles: {sec * 1e3:8.1f} ms  queries {q:6d}  "
+              f"clearance {c:.4f}  collided {hit}")
+    print(f"    ratio 10,000 / 10: {rows[-1][1] / rows[0][1]:.2f} (target <= 3)")
+
+
+if __name__ == "__main__":
+    throughput()
+    scaling()
