@@ -753,9 +753,18 @@ def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
         handles.append(Patch(facecolor=_OI["vermillion"], edgecolor=_OI["dark"],
                              label="obstacle touched"))
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
-    fig.tight_layout()
+    _tight(fig)
     _equal_fill(fig, ax, bounds)
     return _png(fig)
+
+
+def _tight(fig) -> None:
+    """tight_layout, quietly (it warns, and does nothing, when the figure is tiny)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        fig.tight_layout()
 
 
 def _equal_fill(fig, ax, bounds) -> None:
@@ -773,15 +782,17 @@ def _equal_fill(fig, ax, bounds) -> None:
 
 
 def _paper_controls(scenarios_dir) -> tuple[np.ndarray, np.ndarray]:
-    """Control poses (radians) of the shipped two- and three-pose paper scenarios."""
+    """Principal control poses (radians) of the shipped two- and three-pose paper scenarios."""
     from pathlib import Path
 
+    from shapemotion.pipeline import prepare_mover
     from shapemotion.scenario import load_scenario
 
     out = []
     for name in ("paper-two-poses.toml", "paper-three-poses.toml"):
         sc = load_scenario(Path(scenarios_dir) / name)
-        out.append(np.asarray(sc.movers[0].poses, dtype=np.float64))
+        # The paper's poses are those of the principal frame (centroid, major axis).
+        out.append(np.asarray(prepare_mover(sc.movers[0]).motion.control, dtype=np.float64))
     two, three = out
     if two.shape != (2, 3) or three.shape != (3, 3):
         raise ValueError(f"{scenarios_dir}: the paper scenarios must have 2 and 3 control poses, "
@@ -861,7 +872,8 @@ def paper_figures(scenarios_dir) -> dict[str, bytes]:
     s11 = np.linspace(0.0, 1.0, 11)
     size, dpi = (720, 560), 110
     out: dict[str, bytes] = {}
-    note = "paths depend on e only, not on the object's size"
+    note = ("object: any shape whose inertia ellipse has b/a = e "
+            "(the path does not depend on its size)")
 
     # Fig. 4a: four e and the straight line.
     fig = _figure(size, dpi)
@@ -1073,5 +1085,5 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     name = getattr(scenario, "name", "")
     if name:
         fig.suptitle(f"{name}: comparison study", fontsize=11)
-    fig.tight_layout()
+    _tight(fig)
     return _png(fig)
