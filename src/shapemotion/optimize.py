@@ -620,8 +620,12 @@ def _latin_hypercube(rng: np.random.Generator, m: int, bounds) -> np.ndarray:
 
 
 def _split_budget(budget_left: int, n: int) -> tuple[int, int]:
-    """(DE population size, DE generations after the first) for what is left."""
-    polish = budget_left // 3 if budget_left >= 4 * (n + 2) else 0
+    """(DE population size, DE generations after the first) for what is left.
+
+    A third of the budget (at most 100 per variable, plus 50) is kept for the
+    local polish, which also receives whatever DE leaves unused.
+    """
+    polish = min(budget_left // 3, 100 * n + 50) if budget_left >= 4 * (n + 2) else 0
     de = budget_left - polish
     if de < MIN_POPULATION:
         return 0, 0
@@ -658,7 +662,7 @@ def _search(rec: _Recorder, problem: Problem) -> None:
     scale = max(1.0, abs(start.objective)) if start.objective is not None else 1.0
     minimize(rec.scalar, u0, method="Nelder-Mead", bounds=bounds,
              options={"maxfev": 4 * rec.left + n + 1, "initial_simplex": np.array(simplex),
-                      "xatol": 1e-9 * float(width.max()), "fatol": 1e-12 * scale})
+                      "xatol": 1e-6 * float(width.max()), "fatol": 1e-9 * scale})
 
 
 # --------------------------------------------------------------------------- the run
