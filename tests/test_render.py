@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 import os
@@ -185,6 +186,26 @@ def test_two_movers_segment_wall_and_palette_colours():
     for name in ("mover", "mover2", "trail", "trail2", "obstacle", "obstacle_edge"):
         assert has(f[-1], name), name
     assert_figure(render.render_png(res, size=(300, 240)), (300, 240))
+
+
+def test_props_follow_their_recorded_path(hit):
+    """prop_paths[i] = (s, transforms) carries the prop's initial outline along."""
+    s = np.linspace(0, 1, 11)
+    tr = np.column_stack([-8 * s, 4 * s, np.zeros_like(s)])  # 8 left, 4 up
+    moved = dataclasses.replace(hit, prop_paths=((s, tr),))
+    f = frames_rgb(render.render_gif(moved, frames=3, size=(200, 200), progress=False))
+    still = frames_rgb(render.render_gif(hit, frames=3, size=(200, 200), progress=False))
+
+    def centre(frame):
+        m = np.all(frame == np.array(render.PALETTE["prop"], np.uint8), axis=-1)
+        assert m.any()
+        return np.argwhere(m).mean(axis=0)  # (row, col)
+
+    assert np.allclose(centre(still[0]), centre(still[-1]))
+    assert np.allclose(centre(f[0]), centre(still[0]))
+    d_row, d_col = centre(f[-1]) - centre(f[0])
+    assert d_col < -20 and d_row < -10  # left and up on screen
+    assert d_col == pytest.approx(2 * d_row, rel=0.1)
 
 
 def test_gif_progress_bar(hit, capsys):
