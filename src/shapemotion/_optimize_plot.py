@@ -138,12 +138,14 @@ def optimize_png(*, baseline, best, mover: str, history, objective: str, clearan
     _draw_motion(ax, mb, _BASE, "baseline", dashed=True)
     if best is not None:
         _draw_motion(ax, _mover(best, mover), _BEST, "best", dashed=False)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
+    ax.margins(0.04)
     ax.autoscale_view()
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.85, ncols=2)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=7, ncols=2,
+              frameon=False)
     title = f"(a) {sc.name}: mover {mover!r}, swept regions shaded"
     if best is None:
         title += " (no feasible candidate)"
@@ -173,6 +175,9 @@ def optimize_png(*, baseline, best, mover: str, history, objective: str, clearan
                 label="best feasible so far")
     if history and _finite(history[0].objective):
         bx.axhline(history[0].objective, color=_BASE, ls="--", lw=1.0, label="baseline")
+    from matplotlib.ticker import MaxNLocator
+
+    bx.xaxis.set_major_locator(MaxNLocator(integer=True))
     bx.set_xlabel("evaluation")
     bx.set_ylabel(objective)
     bx.grid(True, lw=0.3, alpha=0.5)

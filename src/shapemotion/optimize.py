@@ -509,18 +509,14 @@ class _BudgetSpent(Exception):
     """Internal: the evaluation budget is used up; stop the search."""
 
 
-def _key(x) -> tuple[float, ...]:
-    return tuple(float(f"{v:.12g}") for v in x)
-
-
 class _Recorder:
     """Evaluates candidates through a map, records every evaluation, returns penalised floats.
 
     The history lives in the main process and grows in the order the search
     asks, so it does not depend on the number of workers. A candidate seen
-    before (the same natural values to 12 significant digits: the search's
-    scalings do not round-trip exactly) is answered from the record and not
-    counted.
+    before (at the same place in the search box to 1e-10 of each range: the
+    search's scalings do not round-trip exactly) is answered from the record and
+    not counted.
     """
 
     def __init__(self, problem: Problem, mapper, bar=None):
@@ -532,6 +528,14 @@ class _Recorder:
         self.penalty = 1e9
         self.bar = bar
         self.best: Evaluation | None = None
+
+    def _key(self, x) -> tuple[float, ...]:
+        """Where x sits in the search box, to 1e-10 of each range (the cache key)."""
+        out = []
+        for v, xi in zip(self.problem.variables, x, strict=True):
+            lo, hi = v.search_bounds
+            out.append(round((v.to_search(xi) - lo) / (hi - lo), 10) + 0.0)
+        return tuple(out)
 
     def _penalised(self, o: Outcome) -> float:
         if o.feasible:
@@ -545,7 +549,7 @@ class _Recorder:
                         objective=o.objective, feasible=o.feasible, clearance=o.clearance,
                         collided=o.collided, error=o.error, penalised=self._penalised(o))
         self.history.append(ev)
-        self.seen.setdefault(_key(ev.x), ev.penalised)
+        self.seen.setdefault(self._key(ev.x), ev.penalised)
         if ev.feasible and (self.best is None or ev.objective < self.best.objective):
             self.best = ev
         if self.bar is not None:
@@ -567,7 +571,7 @@ class _Recorder:
     def evaluate_search(self, us) -> list[float]:
         """Penalised values of search-space points, evaluating the new ones."""
         xs = [tuple(float(v) for v in self.problem.from_search(u)) for u in us]
-        keys = [_key(x) for x in xs]
+        keys = [self._key(x) for x in xs]
         new: dict[tuple, tuple] = {}
         for k, x in zip(keys, xs, strict=True):
             if k not in self.seen and k not in new:
@@ -977,6 +981,8 @@ def summary_line(result: OptimizeResult) -> str:
     head = f"{rep['scenario']}: {obj} baseline {base_txt}"
     if result.best is None:
         body = "no feasible candidate found"
+    elif result.best.index == 0:
+        body = "the motion as given is the best found"
     else:
         imp = rep["improvement"]
         rel = imp["relative"]
