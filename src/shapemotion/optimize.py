@@ -704,6 +704,11 @@ def _f(v):
     return v if math.isfinite(v) else None
 
 
+def _short(v: float) -> float:
+    """A bound as written (theta's radians -> degrees is not exact: 29.999999999999996)."""
+    return float(f"{v:.12g}")
+
+
 def _values(problem: Problem, x) -> dict:
     return {v.name: _f(v.display(xi)) for v, xi in zip(problem.variables, x, strict=True)}
 
@@ -942,7 +947,7 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
         "interrupted": interrupted,
         "evaluations": len(history),
         "variables": [
-            {"name": v.name, "lo": _f(v.display(v.lo)), "hi": _f(v.display(v.hi)),
+            {"name": v.name, "lo": _short(v.display(v.lo)), "hi": _short(v.display(v.hi)),
              "scale": "log" if v.log else "linear", "unit": "deg" if v.kind == "theta" else None}
             for v in problem.variables
         ],
