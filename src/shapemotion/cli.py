@@ -287,7 +287,10 @@ def cmd_optimize(args) -> int:
     res = optimize.optimize(sc, out=out, problem=problem, workers=args.workers or 1,
                             dask=args.dask, gif=args.gif)
     print(optimize.summary_line(res), file=sys.stderr)
-    return EXIT_OK
+    if res.interrupted:
+        return 130
+    # Nothing feasible: every candidate collided or broke the margin.
+    return EXIT_COLLISION if res.best is None else EXIT_OK
 
 
 def _add_render_options(p, default_frames=None):
