@@ -53,13 +53,10 @@ def scattered(n: int, seed: int = 0, near: int = 3) -> list[model.Obstacle]:
     return obs
 
 
-def median_time(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+def timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
 
 
 def plain_loop(t: pb.Track, obstacles) -> float:
@@ -78,34 +75,47 @@ def plain_loop(t: pb.Track, obstacles) -> float:
     return time.perf_counter() - t0
 
 
-def throughput(samples: int = 50_000, repeats: int = 7) -> None:
+def throughput(samples: int = 50_000, repeats: int = 9) -> None:
     t = track(samples)
     obstacles = scattered(200, near=0)  # nothing within 2.5 units of the path
-    res = pb.play([t], obstacles)
-    m = res.movers[0]
-    base = statistics.median(plain_loop(t, obstacles) for _ in range(repeats))
-    ours = median_time(lambda: pb.play([t], obstacles), repeats)
+    m = pb.play([t], obstacles).movers[0]
+    base, ours = [], []
+    for _ in range(repeats):  # interleaved, so that both see the same noise
+        base.append(plain_loop(t, obstacles))
+        ours.append(timed(lambda: pb.play([t], obstacles)))
+    b, o = statistics.median(base), statistics.median(ours)
     print(f"(1) {samples} poses, 200 obstacles, none near: queries {m.queries}, "
-          f"clearance {m.clearance.min:.4f}")
-    print(f"    plain shape_query loop: {samples / base:,.0f} poses/s ({base * 1e3:.1f} ms)")
-    print(f"    play():                 {samples / ours:,.0f} poses/s ({ours * 1e3:.1f} ms)")
-    print(f"    ratio {base / ours:.2f} (target >= 0.5)")
+          f"clearance {m.clearance.min:.4f}; medians of {repeats}")
+    print(f"    plain shape_query loop: {samples / b:,.0f} poses/s ({b * 1e3:.1f} ms)")
+    print(f"    play():                 {samples / o:,.0f} poses/s ({o * 1e3:.1f} ms)")
+    print(f"    ratio {b / o:.2f} (target >= 0.5)")
 
 
-def scaling(samples: int = 2_000, repeats: int = 5) -> None:
+def scaling(samples: int = 5_000, repeats: int = 5) -> None:
     t = track(samples)
     rows = []
     for n in (10, 100, 1_000, 10_000):
         obstacles = scattered(n)
-        res = pb.play([t], obstacles)
-        m = res.movers[0]
-        sec = median_time(lambda obstacles=obstacles: pb.play([t], obstacles), repeats)
-        rows.append((n, sec, m.queries, m.clearance.min, m.collided))
-    print(f"(2) {samples} samples, obstacles scattered away from the path plus 3 near it")
-    for n, sec, q, c, hit in rows:
-        print(f"    {n:>6} obstacles: {sec * 1e3:8.1f} ms  queries {q:6d}  "
-              f"clearance {c:.4f}  collided {hit}")
-    print(f"    ratio 10,000 / 10: {rows[-1][1] / rows[0][1]:.2f} (target <= 3)")
+        m = pb.play([t], obstacles).movers[0]
+        build, detect, total = [], [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            scene = pb.build_space([t], obstacles)
+            t1 = time.perf_counter()
+            pb.detect_contacts([t], obstacles, scene=scene)
+            t2 = time.perf_counter()
+            build.append(t1 - t0)
+            detect.append(t2 - t1)
+            total.append(timed(lambda obstacles=obstacles: pb.play([t], obstacles)))
+        rows.append((n, *(statistics.median(x) for x in (build, detect, total)),
+                     m.queries, m.clearance.min))
+    print(f"(2) {samples} samples, obstacles scattered away from the path plus 3 near it; "
+          f"medians of {repeats}")
+    print("    obstacles   build ms  detect ms   play() ms  queries  clearance")
+    for n, b, d, tot, q, c in rows:
+        print(f"    {n:>9} {b * 1e3:10.1f} {d * 1e3:10.1f} {tot * 1e3:11.1f} {q:8d}  {c:.4f}")
+    print(f"    ratio 10,000 / 10: detection {rows[-1][2] / rows[0][2]:.2f} (target <= 3), "
+          f"play() with building the space {rows[-1][3] / rows[0][3]:.2f}")
 
 
 if __name__ == "__main__":

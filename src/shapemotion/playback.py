@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pymunk
@@ -382,6 +382,24 @@ def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) 
     return bound
 
 
+def _subdivide(s: np.ndarray, counts: np.ndarray):
+    """Cut step k of the sorted parameters ``s`` into ``counts[k]`` equal parts.
+
+    Returns
+    -------
+    s_new : ndarray, shape (N',)
+    inner : ndarray of int
+        Indices in ``s_new`` of the new parameters.
+    split : ndarray of bool, shape (N' − 1,)
+        Which steps of ``s_new`` come from a cut step (their bounds are new).
+    """
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    j = np.arange(int(counts.sum())) - np.repeat(first, counts)
+    s_new = np.append(np.repeat(s[:-1], counts) + np.repeat(np.diff(s) / counts, counts) * j,
+                      s[-1])
+    return s_new, np.flatnonzero(j > 0), np.repeat(counts > 1, counts)
+
+
 # --------------------------------------------------------------------------- space
 
 
@@ -508,7 +526,6 @@ def _build(tracks, checked, obstacles, props, gravity) -> Scene:
     owner: dict = {}
     statics: list[pymunk.Shape] = []
     limit = model.LIMITS["convex_pieces"]
-    physical = bool(props)  # friction, elasticity and types matter to physics only
     bb = [math.inf, math.inf, -math.inf, -math.inf]
     for k, ob in enumerate(obstacles):
         made, (x0, y0, x1, y1) = _static_shapes(ob, space.static_body)
@@ -518,9 +535,6 @@ def _build(tracks, checked, obstacles, props, gravity) -> Scene:
                              f"shapes)")
         bb = [min(bb[0], x0), min(bb[1], y0), max(bb[2], x1), max(bb[3], y1)]
         for s in made:
-            if physical:
-                s.friction = s.elasticity = 1.0
-                s.collision_type = _STATIC
             owner[s] = k
         statics.extend(made)
     space.add(*statics)
@@ -539,6 +553,24 @@ def _build(tracks, checked, obstacles, props, gravity) -> Scene:
             owner[s] = n_obs + j
         space.add(body, *shapes)
         movers.append(body)
+    scene = Scene(space=space, movers=tuple(movers), props=(), owner=owner,
+                  n_obstacles=n_obs, static_pieces=len(statics),
+                  static_bb=tuple(bb) if statics else None)
+    return _add_props(scene, tracks, props) if props else scene
+
+
+def _add_props(scene: Scene, tracks, props) -> Scene:
+    """The scene with props added and static shapes made physical.
+
+    Static shapes get friction and elasticity 1 only here (pymunk multiplies the
+    two values of a pair, so a prop's own values hold against them); detection
+    does not need them, and 10,000 obstacles cost a few ms each attribute.
+    """
+    n_obs = scene.n_obstacles
+    owner = scene.owner
+    for s in scene.space.static_body.shapes:
+        s.friction = s.elasticity = 1.0
+        s.collision_type = _STATIC
     bodies = []
     for k, pr in enumerate(props):
         # a different turn per prop, so that two aligned crates are not collinear
@@ -548,11 +580,9 @@ def _build(tracks, checked, obstacles, props, gravity) -> Scene:
             s.elasticity = float(pr.elasticity)
             s.collision_type = _PROP
             owner[s] = n_obs + len(tracks) + k
-        space.add(body, *shapes)
+        scene.space.add(body, *shapes)
         bodies.append(body)
-    return Scene(space=space, movers=tuple(movers), props=tuple(bodies), owner=owner,
-                 n_obstacles=n_obs, static_pieces=len(statics),
-                 static_bb=tuple(bb) if statics else None)
+    return replace(scene, props=tuple(bodies))
 
 
 # --------------------------------------------------------------------------- queries
@@ -621,34 +651,36 @@ class _Querier:
                 q.unsafe_set_radius(R)
             self.radius[i] = R
         self.queries[i] += len(shapes)
-        found = None
-        degenerate = None
+        found: dict = {}
+        degenerate: set = set()
         for q in shapes:
             hits = self.space.shape_query(q)
-            if not hits:
+            if hits:
+                self.absorb(hits, R, found, degenerate)
+        return found or None, degenerate or None
+
+    def absorb(self, hits, R: float, found: dict, degenerate: set) -> None:
+        """Fold shape_query hits into ``found``: the nearest pair per other."""
+        owner = self.owner
+        for h in hits:
+            x_id = owner.get(h.shape)
+            if x_id is None:
                 continue
-            if found is None:
-                found = {}
-            for h in hits:
-                x_id = self.owner.get(h.shape)
-                if x_id is None:
-                    continue
-                cps = h.contact_point_set
-                n = cps.normal
-                if n.x * n.x + n.y * n.y < 0.25:
-                    degenerate = (degenerate or set()) | {x_id}
-                for cp in cps.points:
-                    pa, pb = cp.point_a, cp.point_b
-                    # Measured from the points: pymunk 7.3 reports ContactPoint.distance
-                    # with the wrong sign when chipmunk swapped the pair (circle and
-                    # segment obstacles). point_a is on the grown surface.
-                    d = (pb.x - pa.x) * n.x + (pb.y - pa.y) * n.y + R
-                    old = found.get(x_id)
-                    if old is None or d < old[0]:
-                        px = 0.5 * (pa.x - R * n.x + pb.x)
-                        py = 0.5 * (pa.y - R * n.y + pb.y)
-                        found[x_id] = (d, px, py, n.x, n.y)
-        return found or None, degenerate
+            cps = h.contact_point_set
+            n = cps.normal
+            if n.x * n.x + n.y * n.y < 0.25:
+                degenerate.add(x_id)
+            for cp in cps.points:
+                pa, pb = cp.point_a, cp.point_b
+                # Measured from the points: pymunk 7.3 reports ContactPoint.distance
+                # with the wrong sign when chipmunk swapped the pair (circle and
+                # segment obstacles). point_a is on the grown surface.
+                d = (pb.x - pa.x) * n.x + (pb.y - pa.y) * n.y + R
+                old = found.get(x_id)
+                if old is None or d < old[0]:
+                    px = 0.5 * (pa.x - R * n.x + pb.x)
+                    py = 0.5 * (pa.y - R * n.y + pb.y)
+                    found[x_id] = (d, px, py, n.x, n.y)
 
     def evaluate(self, i: int, s: np.ndarray, R: np.ndarray) -> list:
         """Query mover i at each s (all other movers placed at the same s)."""
@@ -694,6 +726,8 @@ class _Engine:
         self.hi = np.empty(cap, dtype=np.intp)
         self.dead: list = []
         self.best = (math.inf, None, None)  # (d, s, other id)
+        self.extra: list = []  # (s, nearest distance) of evaluations not stored
+        self.found: list = []  # contact runs, from contacts()
         self.evaluations = 0
         tol_i = det.tol[i]
         self.tol = tol_i
@@ -743,12 +777,19 @@ class _Engine:
         self.hi[k] = len(self.tp)
         self.vmin[k] = vmin
 
-    def _note(self, found: dict | None, s: float) -> None:
-        """Keep the best clearance from an evaluation that is not stored."""
+    def _note(self, found: dict | None, s: float, keep: bool = True) -> None:
+        """Keep the best clearance from an evaluation that is not stored.
+
+        With ``keep`` its exact nearest distance also seeds the clearance search.
+        """
         if found:
+            v = math.inf
             for x_id, rec in found.items():
+                v = min(v, rec[0])
                 if rec[0] < self.best[0]:
                     self.best = (rec[0], s, x_id)
+            if keep:
+                self.extra.append((s, v))
 
     def _eval(self, s, R) -> list:
         self.evaluations += len(s)
@@ -935,6 +976,12 @@ class _Engine:
         known = np.isfinite(self.vmin[:n])
         seed_s = self.s[:n][known]
         seed_v = np.minimum(self.vmin[:n], self.R[:n])[known]
+        if self.extra:  # the contact search's exact distances (deepest points)
+            es, ev = np.array(self.extra, dtype=np.float64).T
+            seed_s = np.concatenate([seed_s, es])
+            seed_v = np.concatenate([seed_v, ev])
+            seed_s, first = np.unique(seed_s, return_index=True)
+            seed_v = seed_v[first]
         U = float(seed_v.min()) if seed_v.size else math.inf
         if not math.isfinite(U):
             # Nothing seen yet: grow one query until it finds something.
@@ -959,8 +1006,9 @@ class _Engine:
             self._note(f, sv)
             vals.append(self._value(f, R0))
         s = np.concatenate([seed_s, grid])
-        v = np.concatenate([seed_v, [x for x, _ in vals]])
-        ex = np.concatenate([np.ones(seed_s.size, dtype=bool), [e for _, e in vals]])
+        v = np.concatenate([seed_v, np.array([x for x, _ in vals], dtype=np.float64)])
+        ex = np.concatenate([np.ones(seed_s.size, dtype=bool),
+                             np.array([e for _, e in vals], dtype=bool)])
         o = np.argsort(s, kind="stable")
         s, v, ex = s[o], v[o], ex[o]
         dc = self._class_bounds(s[:-1], s[1:])
@@ -981,27 +1029,36 @@ class _Engine:
             req[:-1] |= ra
             req[1:] |= rb
             bis = np.flatnonzero(fail & ~ra & ~rb)
+            # Split a failing step in m: as many as a flat minimum near U needs
+            # (sub-steps of 2·(min(v) − U + tol)), 2 to 16 of them. Bisection alone
+            # would pay for every inner node of the tree on a flat stretch.
+            near = np.maximum(np.minimum(v[bis], v[bis + 1]) - U, 0.0) + tol
+            m = np.clip(np.ceil(dc[bis] / (2.0 * near)), 2, 16).astype(np.intp)
             # radii beyond U + δ: a miss then proves the step on its own
             rq = np.flatnonzero(req)
             Rq = np.maximum(max(U, 0.0) + np.maximum(scale, 2.0 * adj[rq]), 2.0 * v[rq])
-            sm = 0.5 * (s[bis] + s[bis + 1])
-            Rm = max(U, 0.0) + np.maximum(scale, dc[bis])
-            found = self._eval(np.concatenate([s[rq], sm]), np.concatenate([Rq, Rm]))
+            counts = np.ones(len(s) - 1, dtype=np.intp)
+            counts[bis] = m
+            s_new, inner, split = _subdivide(s, counts)
+            owner = np.repeat(np.arange(len(s) - 1), counts)[inner]
+            Rm = max(U, 0.0) + np.maximum(scale, dc[owner] / counts[owner])
+            found = self._eval(np.concatenate([s[rq], s_new[inner]]),
+                               np.concatenate([Rq, Rm]))
             for k, (idx, Rk) in enumerate(zip(rq.tolist(), Rq.tolist(), strict=True)):
-                self._note(found[k], float(s[idx]))
+                self._note(found[k], float(s[idx]), keep=False)
                 v[idx], ex[idx] = self._value(found[k], Rk)
-            if bis.size:
-                new = [self._value(f, Rk) for f, Rk in zip(found[rq.size:], Rm.tolist(),
-                                                               strict=True)]
-                for f, sv in zip(found[rq.size:], sm.tolist(), strict=True):
-                    self._note(f, sv)
-                left = self._class_bounds(s[bis], sm)
-                right = self._class_bounds(sm, s[bis + 1])
-                s = np.insert(s, bis + 1, sm)
-                v = np.insert(v, bis + 1, [x for x, _ in new])
-                ex = np.insert(ex, bis + 1, [e for _, e in new])
-                dc[bis] = left
-                dc = np.insert(dc, bis + 1, right)
+            if not inner.size:
+                continue
+            v_new = np.append(np.repeat(v[:-1], counts), v[-1])
+            ex_new = np.append(np.repeat(ex[:-1], counts), ex[-1])
+            for q, (k, Rk) in enumerate(zip(inner.tolist(), Rm.tolist(), strict=True)):
+                f = found[rq.size + q]
+                self._note(f, float(s_new[k]), keep=False)
+                v_new[k], ex_new[k] = self._value(f, Rk)
+            dc_new = np.repeat(dc, counts)
+            lo = np.flatnonzero(split)
+            dc_new[lo] = self._class_bounds(s_new[lo], s_new[lo + 1])
+            s, v, ex, dc = s_new, v_new, ex_new, dc_new
 
     # -- contact intervals
     def contacts(self) -> list:
@@ -1082,39 +1139,36 @@ class _Engine:
                 best[:] = [d, sv, rec]
             return d
 
-        ss = [p[0] for p in pts]
-        dd = [p[1] for p in pts]
-        dl = list(steps)
+        ss = np.array([p[0] for p in pts], dtype=np.float64)
+        dd = np.array([p[1] for p in pts], dtype=np.float64)
+        dl = np.array(steps, dtype=np.float64)
         # The run's points are contacts; refine where a deeper one could hide.
-        while True:
-            top = min(dd)
-            split = [t for t in range(len(dl))
-                     if 0.5 * (dd[t] + dd[t + 1] - dl[t]) < top - tol
-                     and ss[t + 1] - ss[t] > MIN_STEP]
-            if not split:
+        while len(ss) > 1:
+            top = float(dd.min())
+            fail = (0.5 * (dd[:-1] + dd[1:] - dl) < top - tol) & (np.diff(ss) > MIN_STEP)
+            if not fail.any():
                 break
-            mids = [0.5 * (ss[t] + ss[t + 1]) for t in split]
-            lo = np.array([ss[t] for t in split] + mids)
-            hi = np.array(mids + [ss[t + 1] for t in split])
-            bnd = path_bound(det.tracks[self.i], lo, hi, det.r_max[self.i])
+            counts = np.ones(len(dl), dtype=np.intp)
+            near = np.maximum(np.minimum(dd[:-1], dd[1:])[fail] - top, 0.0) + tol
+            counts[fail] = np.clip(np.ceil(dl[fail] / (2.0 * near)), 2, 16)
+            s_new, inner, split = _subdivide(ss, counts)
+            d_new = np.append(np.repeat(dd[:-1], counts), dd[-1])
+            found = self._eval(s_new[inner], [R] * inner.size)
+            for k, fk in zip(inner.tolist(), found, strict=True):
+                sv = float(s_new[k])
+                self._note(fk, sv)
+                rec = fk.get(x_id) if fk else None
+                # farther than R: only a lower bound, never the deepest
+                d_new[k] = R if rec is None else rec[0]
+                if rec is not None and rec[0] < best[0]:
+                    best[:] = [rec[0], sv, rec]
+            dl_new = np.repeat(dl, counts)
+            lo = np.flatnonzero(split)
+            bnd = path_bound(det.tracks[self.i], s_new[lo], s_new[lo + 1], det.r_max[self.i])
             if j is not None:
-                bnd = bnd + path_bound(det.tracks[j], lo, hi, det.r_max[j])
-            vals = [f(sv) for sv in mids]
-            at = {t: q for q, t in enumerate(split)}
-            ns, nd, nl = [], [], []
-            for t in range(len(ss)):
-                ns.append(ss[t])
-                nd.append(dd[t])
-                if t == len(dl):
-                    break
-                q = at.get(t)
-                if q is None:
-                    nl.append(dl[t])
-                else:
-                    nl += [float(bnd[q]), float(bnd[len(split) + q])]
-                    ns.append(mids[q])
-                    nd.append(vals[q])
-            ss, dd, dl = ns, nd, nl
+                bnd = bnd + path_bound(det.tracks[j], s_new[lo], s_new[lo + 1], det.r_max[j])
+            dl_new[lo] = bnd
+            ss, dd, dl = s_new, d_new, dl_new
         k = int(np.argmin(dd))
         f(ss[k])  # its record (point, normal)
         a = max(ss[k - 1] if k > 0 else ss[k], s_lo)
@@ -1166,8 +1220,7 @@ class _Detector:
         """The first grid of a lone mover: one bare query per pose and piece.
 
         This is the hot loop (the throughput target is half of a plain
-        ``shape_query`` loop): only poses where something is found go through
-        :meth:`_Querier.query` again for their distances.
+        ``shape_query`` loop), so it inlines :meth:`_Querier.query`.
         """
         q = self.querier
         qb, shapes = q.qbodies[0], q.qshapes[0]
@@ -1182,11 +1235,19 @@ class _Detector:
                 cur = rad
             qb.position = (x, y)
             qb.angle = th
+            found = None
             for sh in shapes:
-                if shape_query(sh):
+                hits = shape_query(sh)
+                if hits:
+                    if found is None:
+                        found, degenerate = {}, set()
+                    q.absorb(hits, rad, found, degenerate)
+            if found:
+                if degenerate:  # rare: redo it with the nudges of query()
                     q.radius[0] = cur
-                    out[k] = q.query(0, x, y, th, rad)
-                    break
+                    found = q.query(0, x, y, th, rad)
+                    cur = q.radius[0]
+                out[k] = found
         q.radius[0] = cur
         q.queries[0] += len(poses) * len(shapes)
         return out
@@ -1206,8 +1267,11 @@ class _Detector:
             others = [j for j in range(self.n_mov) if j != i]
             dc = D[i] + (D[others].max(axis=0) if others else 0.0)
             adj = np.maximum(np.concatenate([dc, [0.0]]), np.concatenate([[0.0], dc]))
-            # R >= δ/2 on both neighbouring steps (a hair more against rounding)
-            radii.append(np.maximum(0.5 * adj * (1.0 + 1e-6), 1e-12).tolist())
+            # R >= δ/2 on both neighbouring steps, rounded up to a power of 2^(1/8):
+            # a larger radius is as safe, and a steady motion then keeps one radius
+            # instead of paying for a radius change at every sample.
+            r = np.maximum(0.5 * adj * (1.0 + 1e-6), 1e-12)
+            radii.append(np.exp2(np.ceil(np.log2(r) * 8.0) / 8.0).tolist())
         found = [[None] * len(s) for _ in range(self.n_mov)]
         plist = [p.tolist() for p in poses]
         act = [i for i in range(self.n_mov) if active[i]]
@@ -1224,6 +1288,8 @@ class _Detector:
         for i in act:
             engines[i].load_grid(s, D, np.asarray(radii[i]), found[i])
             engines[i].refine()
+            if engines[i].has_targets:
+                engines[i].found = engines[i].contacts()
             engines[i].clearance()
         return engines
 
@@ -1262,7 +1328,7 @@ def _detect(tracks, checked, obstacles, scene) -> tuple[MoverCollision, ...]:
     for i, eng in enumerate(engines):
         if not eng.has_targets or eng.n == 0:
             continue
-        for x_id, s0, s1, d, sd, rec in eng.contacts():
+        for x_id, s0, s1, d, sd, rec in eng.found:
             _, px, py, nx, ny = rec
             depth = max(0.0, -float(d))
             if x_id < n_obs:
@@ -1351,13 +1417,22 @@ def simulate_props(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] 
                      observer)
 
 
-def _simulate(tracks, checked, obstacles, props, playback, observer):
+def _simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     steps = physics_steps(tracks, playback)
     if steps > model.LIMITS["steps"]:
         raise ValueError(f"playback has {steps} steps; the limit is {model.LIMITS['steps']}")
     if not props:
         return (), steps
-    scene = _build(tracks, checked, obstacles, props, playback.gravity)
+    if scene is None:
+        scene = _build(tracks, checked, obstacles, props, playback.gravity)
+    else:  # the detection scene: add the props, put the movers back at s = 0
+        scene = _add_props(scene, tracks, props)
+        scene.space.gravity = (float(playback.gravity[0]), float(playback.gravity[1]))
+        for t, body in zip(tracks, scene.movers, strict=True):
+            p0 = _poses(t, np.zeros(1))[0]
+            body.position = (float(p0[0]), float(p0[1]))
+            body.angle = float(p0[2])
+            scene.space.reindex_shapes_for_body(body)
     space = scene.space
     n_obs, n_mov = scene.n_obstacles, len(tracks)
     widths = [_prop_body(p)[2] for p in props]
@@ -1455,6 +1530,9 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     playback = model.Playback() if playback is None else playback
     check_limits(tracks, obstacles, props, playback)
     checked = [_check_track(t) for t in tracks]
-    movers = _detect(tracks, checked, obstacles, None)
-    prop_results, steps = _simulate(tracks, checked, obstacles, props, playback, None)
+    # one space for both passes: building 10,000 static shapes costs more than
+    # detecting among them
+    scene = _build(tracks, checked, obstacles, (), (0.0, 0.0))
+    movers = _detect(tracks, checked, obstacles, scene)
+    prop_results, steps = _simulate(tracks, checked, obstacles, props, playback, None, scene)
     return PlaybackResult(movers=movers, props=prop_results, steps=steps)
