@@ -196,6 +196,19 @@ def test_segment_obstacle_and_collinear_edges():
     assert m.clearance.min == pytest.approx(1.45, abs=TOL)
 
 
+def test_one_query_per_sample_when_nothing_is_near():
+    # 2001 samples of the square along y = 0, 4.25 from the only obstacle
+    # (5 - 0.5 - 0.25, flat for |x| <= 0.25): the first grid costs one query per
+    # sample (a single piece); certifying the clearance to TOL adds, whatever the
+    # sample count, about 0.5 / (2·TOL) = 250 on the flat part and as many again
+    # where the gap rises slowly off it (≈ U + (|x| − 0.25)²/9.5).
+    t = square("sq", (-5, 0, 0), (5, 0, 0), samples=2001)
+    m = pb.play([t], [obstacle("far", model.Circle((0, 5), 0.5))]).movers[0]
+    assert not m.collided
+    assert 2001 <= m.queries <= 2001 + 1000
+    assert 4.25 - 1e-7 <= m.clearance.min <= 4.25 + TOL
+
+
 def test_nothing_else_in_the_scene():
     m = pb.play([square("sq", (0, 0, 0), (1, 0, 0))]).movers[0]
     assert not m.collided and m.first_contact_s is None and m.contact_fraction == 0.0

@@ -13,16 +13,23 @@ tolerance, whatever the sample count:
   ``δ_i + δ_j`` between two movers), so on ``[a, b]`` it stays above
   ``(d(a) + d(b) − δ) / 2``.
 * One ``Space.shape_query`` per sample and convex piece, with the pieces grown by
-  ``R ≥ δ/2`` (``Poly(..., radius=R)``), proves both neighbouring steps clear when
-  it finds nothing; whatever it does find comes with its exact distance
-  (up to ``R``). Only steps where the bound fails are bisected, until they are
-  proven clear, contain a sampled contact, or ``δ`` is below the tolerance.
+  ``R ≥ δ/2`` (``Poly(..., radius=R)``, copies kept outside the space), proves
+  both neighbouring steps clear when it finds nothing; whatever it does find
+  comes with its exact distance. Only steps where the bound fails are bisected,
+  until they are proven clear, both ends are sampled contacts, or ``δ`` is below
+  the tolerance (then anything hidden is shallower than half of it).
 * Contact intervals are then located by bisection in ``s`` (to ``2.5e-7``), and
   the deepest point of each by branch and bound plus a golden-section polish.
-  The clearance is the minimum of the signed distance over the whole motion,
-  certified the same way (Lipschitz bounds in path length) to the tolerance.
+* The clearance, the minimum of the signed distance over the whole motion, has
+  its own branch and bound on the same lower bound, with radii large enough to
+  measure it, certified to the tolerance.
 
-The physics pass (:func:`simulate_props`) steps a second space with the props.
+Two pymunk 7.3 traps are handled here: ``ContactPoint.distance`` has the wrong
+sign for pairs chipmunk swaps (circles, segments), so distances are measured from
+the contact points; and its GJK misjudges exactly collinear features (see
+:data:`NUDGE`).
+
+The physics pass (:func:`simulate_props`) steps the space with the props added.
 """
 
 from __future__ import annotations
@@ -59,7 +66,7 @@ PATH_SUBSTEPS = 4
 #: A step whose chord estimate changes by more than this (relative) when its
 #: sub-steps are halved is not yet resolved: it is split in two and bounded again.
 PATH_CONVERGED = 0.02
-#: Contact boundaries are located to this width in s (the brief asks for 1e-6).
+#: Contact boundaries are located to this width in s (well within 1e-6).
 S_TOL = 2.5e-7
 #: The deepest point of a contact is polished to this width in s.
 GOLDEN_TOL = 1e-7
@@ -74,11 +81,11 @@ MAX_SUBSTEPS = 256
 
 #: Chipmunk's GJK (pymunk 7.3) misjudges a pair when a vertex of one shape lies
 #: exactly on the line of an edge of the other, as axis-aligned bodies at round
-#: coordinates often do: it reports a contact at distance 0 for shapes far apart,
+#: coordinates often do: it reports a contact for shapes that are far apart,
 #: or the distance to the wrong end of a segment. The query copies of the movers
 #: are therefore turned by this angle (radians) about their origin, and each prop
 #: by a slightly different one: every distance changes by at most
-#: ``NUDGE × r_max``, far below any tolerance, and exact collinearity is gone.
+#: ``NUDGE × r_max``, far below any sensible tolerance, and exact collinearity is gone.
 NUDGE = 1e-8
 
 # Collision types of the physics space.
@@ -866,7 +873,7 @@ class _Engine:
             bis &= width > MIN_STEP
             if not bis.any():
                 return
-            self._execute(order, np.flatnonzero(bis), np.zeros(n - 1), {})
+            self._bisect(order, np.flatnonzero(bis))
 
     def _pair_tests(self, order, rank, D, di, us) -> np.ndarray:
         """Steps that a seen obstacle or later mover may hide a contact (or a gap) in."""
@@ -909,39 +916,30 @@ class _Engine:
         out[T[need]] = True
         return out
 
-    def _execute(self, order, T, bis_R, requery) -> None:
+    def _bisect(self, order, T) -> None:
+        """Split the sorted steps T at their middles and query the new points."""
         det = self.det
         n = self.n
         a, b = order[T], order[T + 1]
         sa, sb = self.s[a], self.s[b]
         sm = 0.5 * (sa + sb)
         m = len(T)
-        if m:
-            lo_s = np.concatenate([sa, sm])
-            hi_s = np.concatenate([sm, sb])
-            Dn = np.stack([path_bound(t, lo_s, hi_s, det.r_max[j])
-                           for j, t in enumerate(det.tracks)])
-            D_left, D_right = Dn[:, :m], Dn[:, m:]
-            dcl = D_left[self.i] + (D_left[self.others].max(axis=0) if self.others else 0.0)
-            dcr = D_right[self.i] + (D_right[self.others].max(axis=0) if self.others else 0.0)
-            Rm = np.maximum(0.5 * np.maximum(dcl, dcr) * (1.0 + 1e-6), bis_R[T])
-            Rm = np.maximum(Rm, 1e-12)
-        # re-queries first, then new points, in s order: deterministic
-        rq = sorted(requery.items(), key=lambda kv: self.s[kv[0]])
-        s_batch = [float(self.s[k]) for k, _ in rq] + (sm.tolist() if m else [])
-        R_batch = [r for _, r in rq] + (Rm.tolist() if m else [])
-        found = self._eval(s_batch, R_batch)
-        for (k, r), f in zip(rq, found[: len(rq)], strict=True):
-            self._store(k, r, f, float(self.s[k]))
-        if m:
-            self._grow(n + m)
-            new = np.arange(n, n + m)
-            self.s[new] = sm
-            self.D[:, a] = D_left
-            self.D[:, new] = D_right
-            for idx, k in enumerate(new.tolist()):
-                self._store(k, float(Rm[idx]), found[len(rq) + idx], float(sm[idx]))
-            self.n = n + m
+        Dn = np.stack([path_bound(t, np.concatenate([sa, sm]), np.concatenate([sm, sb]),
+                                  det.r_max[j]) for j, t in enumerate(det.tracks)])
+        D_left, D_right = Dn[:, :m], Dn[:, m:]
+        dcl = D_left[self.i] + (D_left[self.others].max(axis=0) if self.others else 0.0)
+        dcr = D_right[self.i] + (D_right[self.others].max(axis=0) if self.others else 0.0)
+        # R >= δ/2 on both new steps; the old ends keep their (larger) radii
+        Rm = np.maximum(0.5 * np.maximum(dcl, dcr) * (1.0 + 1e-6), 1e-12)
+        found = self._eval(sm, Rm)
+        self._grow(n + m)
+        new = np.arange(n, n + m)
+        self.s[new] = sm
+        self.D[:, a] = D_left
+        self.D[:, new] = D_right
+        for idx, k in enumerate(new.tolist()):
+            self._store(k, float(Rm[idx]), found[idx], float(sm[idx]))
+        self.n = n + m
 
     # -- clearance
     def _class_bounds(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -1318,6 +1316,8 @@ def detect_contacts(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle]
 
 
 def _detect(tracks, checked, obstacles, scene) -> tuple[MoverCollision, ...]:
+    if not tracks:
+        return ()
     if scene is None:
         scene = _build(tracks, checked, obstacles, (), (0.0, 0.0))
     names = [o.name for o in obstacles]
