@@ -958,7 +958,7 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
         "history": [_eval_dict(problem, ev) for ev in history],
         "outputs": files,
     }
-    from shapemotion._optimize_plot import optimize_png
+    from shapemotion.render import optimize_png
 
     png = optimize_png(baseline=base_run, best=best_run, mover=problem.mover,
                        history=history, objective=problem.objective,
