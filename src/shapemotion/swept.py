@@ -84,9 +84,15 @@ MAX_SAMPLES = 65_537
 _PROBE = 129
 _STEP_OF_SIZE = 1.0 / 8.0
 _MIN_START = 17
-# Share of the grid spread uniformly in s (the rest follows the motion bound),
-# so that no part of [0, 1] is left without samples where the bound is ~0.
-_UNIFORM_SHARE = 0.1
+# Share of the grid spread uniformly in s (the rest follows the motion bound).
+# Where the body slows down to turn back, the bound is small but the paths
+# curve sharply; with a tenth here, random tests showed errors 1.25x the
+# error_bound on coarse grids; with a half, none above 1.08x in 220 motions.
+_UNIFORM_SHARE = 0.5
+# Steps this coarse (turn in radians, vertex move / body size) get a snap-rounded
+# union (see _union).
+_COARSE_TURN = np.pi / 18
+_COARSE_MOVE = 0.25
 # Above this share of bow-tie pieces, skip the chain method (see _region_geometry).
 _BOW_SHARE = 0.05
 # Floor on error_bound, relative to the area: rounding in GEOS overlay.
@@ -606,7 +612,7 @@ def _region_geometry(W: np.ndarray, *, all_bodies: bool = False) -> BaseGeometry
         parts.extend(shapely.polygons(W[1:-1]))
     lower, upper, lok, uok, link, step = _pieces(W, J)
     # A strip that turns through a lot is bound to lap over itself: cut the
-    # chains wherever the body has turned another quarter turn since the last
+    # chains wherever the body has turned another half turn since the last
     # cut, so that most rings are simple at the first try.
     e0, e1 = W[:-1, 1] - W[:-1, 0], W[1:, 1] - W[1:, 0]
     turn = np.abs(np.arctan2(_cross(e0, e1), np.sum(e0 * e1, axis=-1)))
@@ -627,20 +633,42 @@ def _region_geometry(W: np.ndarray, *, all_bodies: bool = False) -> BaseGeometry
         parts.extend(shapely.make_valid(rings[bad & (count == 1)]))
         split = bad & (count > 1)
         k = np.minimum(count[split], 4)
-        first = np.repeat(start[split], k)
+        s0 = np.repeat(start[split], k)
         n = np.repeat(count[split], k)
         i = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k)
         kk = np.repeat(k, k)
-        lo, hi = first + n * i // kk, first + n * (i + 1) // kk
+        lo, hi = s0 + n * i // kk, s0 + n * (i + 1) // kk
         todo = (lo, hi - lo)
-    return _polygonal(shapely.union_all(np.asarray(parts, dtype=object)))
+    size = float(np.hypot(*np.ptp(W[0], axis=0)))
+    moved = float(np.max(np.hypot(*(W[1:] - W[:-1]).transpose(2, 0, 1))))
+    coarse = bool(turn.max() > _COARSE_TURN or moved > _COARSE_MOVE * size)
+    return _polygonal(_union(parts, coarse=coarse))
+
+
+def _union(parts, *, coarse: bool) -> BaseGeometry:
+    """Union of valid polygons, snap-rounded where GEOS's overlay may go wrong.
+
+    Floating-point overlay can return an invalid result, or even silently drop
+    area (libgeos/geos#965, #1344), for the thin folded pieces that coarse
+    steps make; one such case is in the tests. Snap-rounding to a grid of
+    2^-40 of the extent is robust by construction, at 2-7 times the cost, so
+    it is used for coarse steps, and whenever the plain union is invalid.
+    """
+    parts = np.asarray(parts, dtype=object)
+    if not coarse:
+        union = shapely.union_all(parts)
+        if shapely.is_valid(union):
+            return union
+    extent = float(np.max(np.ptp(shapely.get_coordinates(parts), axis=0)))
+    return shapely.union_all(parts, grid_size=2.0**-40 * extent)
 
 
 def _polygonal(geom: BaseGeometry) -> BaseGeometry:
     """Keep only the areal parts (overlay can leave stray lines from degenerate input)."""
     if geom.geom_type in ("Polygon", "MultiPolygon"):
         return geom
-    polys = [p for p in shapely.get_parts(geom) if p.geom_type == "Polygon" and p.area > 0]
+    parts = shapely.get_parts(shapely.get_parts(geom))  # flattens Multi* inside a collection
+    polys = [p for p in parts if p.geom_type == "Polygon" and p.area > 0]
     return shapely.MultiPolygon(polys) if len(polys) != 1 else polys[0]
 
 
@@ -668,13 +696,36 @@ def _fixed(body: np.ndarray, poses: np.ndarray) -> SweptRegion:
     return _finish(geom, area, coarse, n)
 
 
+def _monotone_map(x: np.ndarray, y: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """A C¹ monotone cubic through strictly increasing ``(x, y)`` (Fritsch–Butland slopes).
+
+    The grid must be a *smooth* image of a uniform one for the half-grid
+    comparison to measure the error: with the broken-line map of np.interp the
+    step lengths jump at every probe point and the h² law fails.
+    """
+    h, d = np.diff(x), np.diff(y) / np.diff(x)
+    slope = np.empty_like(y)
+    slope[1:-1] = 2.0 / (1.0 / d[:-1] + 1.0 / d[1:])  # harmonic mean: never overshoots
+    slope[0], slope[-1] = d[0], d[-1]
+
+    def f(q: np.ndarray) -> np.ndarray:
+        i = np.clip(np.searchsorted(x, q, side="right") - 1, 0, len(h) - 1)
+        t = (q - x[i]) / h[i]
+        h00, h10 = (1 + 2 * t) * (1 - t) ** 2, t * (1 - t) ** 2
+        h01, h11 = t * t * (3 - 2 * t), t * t * (t - 1)
+        return h00 * y[i] + h[i] * (h10 * slope[i] + h11 * slope[i + 1]) + h01 * y[i + 1]
+
+    return f
+
+
 def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
     """Double a grid that follows the motion until that changes the area by <= rtol."""
     r_max = float(np.max(np.hypot(body[:, 0], body[:, 1])))
     size = float(np.hypot(*np.ptp(body, axis=0)))
     # Measure the motion on a probe: between samples no vertex moves more than
     # |Δd| + r_max·|Δθ| (to first order). The grid is uniform in mu, a
-    # parameter that follows that bound: dense where the body moves fast.
+    # parameter that follows that bound: dense where the body moves fast
+    # (half of it is spread evenly in s, see _UNIFORM_SHARE).
     sp = np.linspace(0.0, 1.0, _PROBE)
     pp = _call(poses_at, sp)
     step = np.hypot(*np.diff(pp[:, :2], axis=0).T) + r_max * np.abs(np.diff(pp[:, 2]))
@@ -688,8 +739,9 @@ def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
     n = math.ceil(total / per_step) + 1
     n = min(max(n, _MIN_START), (MAX_SAMPLES + 1) // 2)
 
+    s_of_mu = _monotone_map(mu_probe, sp)
     mu = np.linspace(0.0, 1.0, n)
-    s = np.interp(mu, mu_probe, sp)
+    s = s_of_mu(mu)
     s[0], s[-1] = 0.0, 1.0
     poses = _call(poses_at, s)
     geom = _region_geometry(vertices_at(poses, body))
@@ -697,7 +749,7 @@ def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
     while 2 * n - 1 <= MAX_SAMPLES:
         # Insert the midpoints in mu, so the old grid is exactly every other sample.
         mid = 0.5 * (mu[:-1] + mu[1:])
-        new = _call(poses_at, np.interp(mid, mu_probe, sp))
+        new = _call(poses_at, s_of_mu(mid))
         n = 2 * n - 1
         merged, mu_all = np.empty((n, 3)), np.empty(n)
         merged[0::2], merged[1::2] = poses, new
