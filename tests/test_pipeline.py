@@ -84,3 +84,23 @@ def test_deviation_from_bezier_is_zero_at_e_one_and_matches_brute_force():
     assert dev == pytest.approx(brute.max(), rel=1e-9)
     assert dev >= brute.max() - 1e-12
     assert s_dev == pytest.approx(s[np.argmax(brute)], abs=1e-4)
+
+
+def test_prop_paths_carry_each_crate_to_its_final_pose():
+    from conftest import SCENARIOS
+    from shapemotion.pipeline import _prop_start, run_scenario
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(SCENARIOS / "crates.toml")
+    result = run_scenario(sc, measures=False)
+    assert len(result.prop_paths) == len(sc.props) > 0
+    for prop, pr, (s, transforms) in zip(sc.props, result.props, result.prop_paths,
+                                          strict=True):
+        assert s[0] == 0.0 and s[-1] == pytest.approx(1.0)
+        np.testing.assert_array_equal(transforms[0], [0, 0, 0])
+        start = _prop_start(prop)
+        end = compose(transforms[-1], start)
+        np.testing.assert_allclose(end, pr.final_pose, atol=1e-9)
+        assert pr.touched and pr.displacement > 1.0
+        moved = np.hypot(end[0] - start[0], end[1] - start[1])
+        assert moved == pytest.approx(pr.displacement, rel=1e-9)

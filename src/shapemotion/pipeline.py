@@ -226,6 +226,30 @@ def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
     return best, best_s
 
 
+def _prop_start(prop) -> np.ndarray:
+    """A prop's initial body pose in playback: its centroid, angle 0."""
+    from shapemotion.model import Circle
+
+    if isinstance(prop.shape, Circle):
+        return np.array([prop.shape.center[0], prop.shape.center[1], 0.0])
+    _, centroid, _ = geometry.polygon_moments(geometry.outline(prop.shape))
+    return np.array([centroid[0], centroid[1], 0.0])
+
+
+def _prop_paths(props, prop_s, prop_poses) -> tuple:
+    """Per prop, (s, transforms) carrying its initial outline to its outline at s."""
+    if not prop_s:
+        return ()
+    s = np.concatenate([[0.0], np.asarray(prop_s)])
+    poses = np.asarray(prop_poses, dtype=np.float64)  # (K, P, 3)
+    out = []
+    for j, prop in enumerate(props):
+        start = _prop_start(prop)
+        track = np.vstack([start, poses[:, j, :]])
+        out.append((s, compose(track, inverse(start))))
+    return tuple(out)
+
+
 def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
                  measures: bool = True) -> RunResult:
     """Play a scenario back and measure it.
@@ -256,7 +280,16 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
                        tolerance=sc.playback.tolerance * p.body.size)
         for p in prepared
     ]
-    played = playback.play(tracks, sc.obstacles, sc.props, sc.playback)
+    prop_s: list[float] = []
+    prop_poses: list[list[tuple[float, float, float]]] = []
+
+    def record(_k, s_k, scene):
+        prop_s.append(s_k)
+        prop_poses.append([(b.position.x, b.position.y, b.angle) for b in scene.props])
+
+    played = playback.play(tracks, sc.obstacles, sc.props, sc.playback,
+                           observer=record if sc.props else None)
+    prop_paths = _prop_paths(sc.props, prop_s, prop_poses)
     obstacle_geoms = [swept.obstacle_geometry(o.shape) for o in sc.obstacles]
     results = []
     for p, coll in zip(prepared, played.movers, strict=True):
@@ -276,4 +309,4 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
             object_norm_length=olen, deviation_from_bezier=dev, deviation_s=dev_s,
         ))
     return RunResult(scenario=sc, overrides=overrides, movers=tuple(results),
-                     props=tuple(played.props), steps=played.steps)
+                     props=tuple(played.props), steps=played.steps, prop_paths=prop_paths)

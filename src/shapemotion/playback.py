@@ -1503,8 +1503,8 @@ def _simulate(tracks, checked, obstacles, props, playback, observer, scene=None)
 
 
 def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-         props: Sequence[model.Prop] = (), playback: model.Playback | None = None
-         ) -> PlaybackResult:
+         props: Sequence[model.Prop] = (), playback: model.Playback | None = None,
+         *, observer: Callable[[int, float, Scene], None] | None = None) -> PlaybackResult:
     """Detect every mover's contacts, then push the props in a physics pass.
 
     Parameters
@@ -1515,6 +1515,8 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     playback : model.Playback
         ``duration``, ``steps`` and ``gravity`` are used here; its relative
         ``tolerance`` is already in each Track's absolute tolerance.
+    observer : callable, optional
+        ``observer(k, s_k, scene)`` after each physics step (only run with props).
 
     Returns
     -------
@@ -1534,5 +1536,6 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     # detecting among them
     scene = _build(tracks, checked, obstacles, (), (0.0, 0.0))
     movers = _detect(tracks, checked, obstacles, scene)
-    prop_results, steps = _simulate(tracks, checked, obstacles, props, playback, None, scene)
+    prop_results, steps = _simulate(tracks, checked, obstacles, props, playback, observer,
+                                    scene)
     return PlaybackResult(movers=movers, props=prop_results, steps=steps)
