@@ -29,14 +29,20 @@ crossing and the outward triangle kept (see :func:`_pieces`). The convex hull
 of the four corners would instead add a triangle of order ``L²·Δθ`` per step
 *outside* the body, an error that does not shrink with the step.
 
-*Rings.* The outward pieces of one edge in consecutive steps are chained into
-one ring. Every piece is counter-clockwise and neighbours share their common
-sides, so the winding number of the ring about a point counts the pieces that
-cover it: a *simple* ring bounds exactly the union of its pieces. Chains are
-cut every half turn, and a ring that is still not simple (a strip lapping over
-itself) is cut into up to four until it is. When every edge leads or trails
-throughout, the whole region is one ring (:func:`_single_ring`) and needs no
-overlay at all; otherwise a few large rings are unioned, not thousands of quads.
+*Assembly.* Every piece is counter-clockwise, and neighbouring pieces share
+their common sides exactly, so in the sum of all pieces (a 2-chain) the shared
+sides cancel and the winding number of what is left about a point counts the
+pieces covering it: the region is where it is >= 1. Three ways, fastest first:
+
+1. every edge leads or trails throughout: one ring, the classical outline
+   (:func:`_single_ring`);
+2. otherwise that chain boundary, split into loops; when they are simple and
+   apart, their nesting decides, else one noding and a winding number per
+   face (:func:`_chain_region`). No overlay either way;
+3. when the body turns about a point inside itself (many bow-ties: its
+   corners run along common circles and the loops cross at every step), the
+   pieces of each edge are chained into rings, cut until simple, and unioned
+   (:func:`_union`, snap-rounded where GEOS's floating overlay goes wrong).
 
 Error
 -----
@@ -44,7 +50,10 @@ Chords are second order in the step, so the area converges like ``h²``.
 ``error_bound`` is ``|A(h) − A(2h)|``, the area at the final grid against the
 area at every other sample: three times the Richardson estimate of the error of
 ``A(h)`` for a second-order method (deliberately conservative, and still the
-right size should convergence drop to first order).
+right size should convergence drop to first order). It is an estimate, not a
+proof: on a grid still short of the h² regime it can fall short (in 220
+random motions at default settings the largest error was 1.08 × error_bound,
+the median 0.33 ×).
 """
 
 from __future__ import annotations
@@ -773,17 +782,23 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
     vertices : array_like, shape (M, 2)
         A simple polygon (concave allowed, either winding) in the body's frame.
     poses_at : callable or array_like, shape (N, 3)
-        Either a vectorised motion ``poses_at(s) -> (K, 3)``: called with a
-        float64 array ``s`` of shape ``(K,)`` in ``[0, 1]`` (including 0 and 1), it
-        returns the world poses ``(x, y, theta)`` (radians) of the body's frame,
-        finite, continuous in ``s``; or the poses themselves, meaning exactly
-        those samples (no refinement possible).
+        Either a vectorised motion ``poses_at(s) -> (K, 3)``: called a few
+        times, each with an increasing float64 array ``s`` of shape ``(K,)`` in
+        ``[0, 1]`` (0 and 1 included), it returns the world poses
+        ``(x, y, theta)`` of the body's frame, theta in radians and *unwrapped*:
+        finite, and continuous in ``s`` (a jump of 2π is taken as a fast turn).
+        Or the poses themselves, meaning exactly those samples in order (no
+        refinement possible; one pose is the body itself).
     samples : int, optional
-        With a callable: use exactly this many uniform ``s`` values instead of
-        the adaptive grid. Not allowed with an array.
+        With a callable: exactly this many uniform ``s`` values instead of the
+        adaptive grid. Not allowed with an array.
     rtol : float
-        Adaptive grid only: refine until halving the grid changes the area by at
-        most ``rtol × area`` (the error of ``area`` is then about a third of that).
+        Adaptive grid only. It starts where no vertex moves more than 1/8 of
+        the body's size per step (uniform in a parameter that follows the
+        motion bound ``|Δd| + r_max·|Δθ|``, so denser where the body moves
+        fast) and doubles until that changes the area by at most
+        ``rtol × area``; the error of ``area`` is then about a third of that.
+        At most :data:`MAX_SAMPLES` samples (then ``error_bound`` says so).
 
     Returns
     -------
@@ -800,11 +815,12 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
 
     Notes
     -----
-    Between samples each vertex is taken along its chord; the chord form of the
-    motion bound (``|Δd| + r_max·|Δθ|``) guides the adaptive grid, and the
-    half-grid comparison measures what the chords miss. A body that turns
-    through ``>= 2π`` or returns over itself is handled (its edge strips are
-    split until each is a simple polygon).
+    Between samples each vertex is taken along its chord (see the module
+    notes); the half-grid comparison measures what the chords miss. Turns
+    through more than 2π, motions that come back over themselves and orbits
+    that leave a hole are all handled. About 2 ms for 1,000 samples of a
+    4-vertex body when every edge leads or trails throughout; a body turning
+    about a point inside itself takes the slower union (a few tens of ms).
 
     Examples
     --------
