@@ -1502,6 +1502,70 @@ def _simulate(tracks, checked, obstacles, props, playback, observer, scene=None)
     return tuple(results), steps
 
 
+#: Below this many obstacles, culling costs more than it saves.
+CULL_MIN = 64
+
+
+def _obstacle_box(shape) -> tuple[float, float, float, float, float, float]:
+    """A bounding box that contains the obstacle, and one point inside it.
+
+    Cheap (no outline is built) and conservative: it may be larger than the
+    tight box, never smaller.
+    """
+    if isinstance(shape, model.Circle):
+        (x, y), r = shape.center, shape.radius
+        return x - r, y - r, x + r, y + r, x, y
+    if isinstance(shape, model.Segment):
+        (ax, ay), (bx, by), r = shape.a, shape.b, shape.radius
+        return min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r, ax, ay
+    if isinstance(shape, model.Box):
+        (w, h), (x, y) = shape.size, shape.center
+        c, sn = abs(math.cos(shape.angle)), abs(math.sin(shape.angle))
+        hx, hy = 0.5 * (w * c + h * sn), 0.5 * (w * sn + h * c)
+        return x - hx, y - hy, x + hx, y + hy, x, y
+    if isinstance(shape, model.Ellipse):
+        # the area-preserving polygon reaches at most 1.6 × the semi-axis (a triangle)
+        (x, y), r = shape.center, 1.6 * max(shape.a, shape.b)
+        return x - r, y - r, x + r, y + r, x, y
+    v = np.asarray(shape.vertices, dtype=np.float64)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return lo[0], lo[1], hi[0], hi[1], v[0, 0], v[0, 1]
+
+
+def _near_obstacles(tracks, checked, obstacles):
+    """The obstacles that could touch a mover or hold its smallest clearance.
+
+    Every body point stays within ``r_max + δ`` of the sampled centroids, with δ
+    the motion bound of one grid step, so an obstacle whose box is farther than
+    that from the sampled box cannot be touched. The clearance is at most the
+    distance ``U`` from a body vertex at some s to a point of any obstacle, so
+    an obstacle farther than ``U`` from the motion's box cannot hold the minimum
+    either. Dropping the rest leaves contacts and clearance unchanged, and spares
+    pymunk thousands of far shapes.
+    """
+    boxes = np.array([_obstacle_box(ob.shape) for ob in obstacles], dtype=np.float64)
+    keep = np.zeros(len(obstacles), dtype=bool)
+    for t, (pieces, r) in zip(tracks, checked, strict=True):
+        s = np.linspace(0.0, 1.0, 257)
+        p = _poses(t, s)
+        reach = r + float(path_bound(t, s[:-1], s[1:], r).max())
+        lo = p[:, :2].min(axis=0) - reach
+        hi = p[:, :2].max(axis=0) + reach
+        # U from the first piece's vertices at every 32nd sample: any body point to any
+        # obstacle point bounds the clearance from above
+        q = p[::32]
+        c, sn = np.cos(q[:, 2])[:, None], np.sin(q[:, 2])[:, None]
+        v = pieces[0]
+        qx = (q[:, 0:1] + c * v[:, 0] - sn * v[:, 1]).ravel()
+        qy = (q[:, 1:2] + sn * v[:, 0] + c * v[:, 1]).ravel()
+        upper = float(np.hypot(boxes[:, 4, None] - qx, boxes[:, 5, None] - qy).min())
+        gap_x = np.maximum(0.0, np.maximum(boxes[:, 0] - hi[0], lo[0] - boxes[:, 2]))
+        gap_y = np.maximum(0.0, np.maximum(boxes[:, 1] - hi[1], lo[1] - boxes[:, 3]))
+        # a small slack on U: the bounds must not drop the obstacle that attains it
+        keep |= np.hypot(gap_x, gap_y) <= upper * (1.0 + 1e-9) + 1e-12
+    return [ob for ob, k in zip(obstacles, keep, strict=True) if k]
+
+
 def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
          props: Sequence[model.Prop] = (), playback: model.Playback | None = None,
          *, observer: Callable[[int, float, Scene], None] | None = None) -> PlaybackResult:
@@ -1532,6 +1596,9 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     playback = model.Playback() if playback is None else playback
     check_limits(tracks, obstacles, props, playback)
     checked = [_check_track(t) for t in tracks]
+    if not props and len(obstacles) >= CULL_MIN and tracks:
+        # props can be pushed anywhere, so only a scene without them is culled
+        obstacles = _near_obstacles(tracks, checked, list(obstacles))
     # one space for both passes: building 10,000 static shapes costs more than
     # detecting among them
     scene = _build(tracks, checked, obstacles, (), (0.0, 0.0))
