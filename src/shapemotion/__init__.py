@@ -1,7 +1,10 @@
 """shapemotion: shape-dependent planar motions and their physical playback.
 
-The math (pure numpy) imports without pymunk or matplotlib being loaded.
+The math (pure numpy) imports without pymunk, shapely or matplotlib; the rest of
+the public names load their modules on first use.
 """
+
+from importlib import import_module
 
 from shapemotion._version import __version__
 from shapemotion.casteljau import DenominatorError, casteljau, rational_bezier
@@ -13,6 +16,22 @@ from shapemotion.distance import (
 )
 from shapemotion.interpolants import interpolants
 from shapemotion.poses import compose, inverse, relative, transform_points, vertices_at
+
+_LAZY = {
+    "inertia_ellipse": "shapemotion.geometry",
+    "convex_pieces": "shapemotion.geometry",
+    "InertiaEllipse": "shapemotion.geometry",
+    "load_scenario": "shapemotion.scenario",
+    "scenario_from_dict": "shapemotion.scenario",
+    "scenario_to_toml": "shapemotion.scenario",
+    "ScenarioError": "shapemotion.scenario",
+    "Overrides": "shapemotion.model",
+    "Scenario": "shapemotion.model",
+    "run_scenario": "shapemotion.pipeline",
+    "RunResult": "shapemotion.pipeline",
+    "swept_region": "shapemotion.swept",
+    "SweptRegion": "shapemotion.swept",
+}
 
 __all__ = [
     "DenominatorError",
@@ -29,4 +48,17 @@ __all__ = [
     "shape_distance_components",
     "transform_points",
     "vertices_at",
+    *sorted(_LAZY),
 ]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'shapemotion' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
