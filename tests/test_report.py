@@ -112,3 +112,18 @@ def test_check_summarises_every_shipped_scenario(capsys):
     out = capsys.readouterr().out
     assert out.count(": ok") == len(files)
     assert "convex piece" in out and "area 1.6" in out
+
+
+def test_hundred_thousand_obstacles_are_refused_not_crashed(tmp_path, capsys):
+    # pymunk has been reported to crash with ~40k static shapes (pymunk issue #168): the
+    # loader refuses the scenario with the limit stated, and nothing is written.
+    rows = ",\n".join(f'{{name = "o{k}", type = "circle", center = [{k}, 5], radius = 0.1}}'
+                      for k in range(100_000))
+    path = tmp_path / "crowd.toml"
+    path.write_text(f"obstacles = [\n{rows}\n]\n\n[[movers]]\nname = \"m\"\n"
+                    'body = { type = "box", size = [1, 1] }\nposes = [[0, 0, 0], [1, 0, 0]]\n')
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "obstacles" in err and "20000" in err and "100000" in err
+    assert not out.exists()
