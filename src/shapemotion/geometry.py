@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from shapemotion._validate import number
 from shapemotion.model import LIMITS, Box, Circle, Ellipse, PolygonShape, Segment
 from shapemotion.poses import as_points
 
@@ -93,17 +94,6 @@ def _drop_collinear(v: np.ndarray) -> np.ndarray:
     return v
 
 
-def _number(value, name: str, *, positive: bool = True) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be a number, got {value!r}") from exc
-    if not math.isfinite(x) or (positive and not x > 0):
-        need = "a finite number > 0" if positive else "finite"
-        raise ValueError(f"{name}: must be {need}, got {value!r}")
-    return x
-
-
 def _center(center, name: str = "center") -> np.ndarray:
     try:
         c = np.asarray(center, dtype=np.float64)
@@ -116,7 +106,7 @@ def _center(center, name: str = "center") -> np.ndarray:
 
 def _place(local: np.ndarray, center, angle) -> np.ndarray:
     c = _center(center)
-    th = _number(angle, "angle", positive=False)
+    th = number(angle, "angle")
     co, si = math.cos(th), math.sin(th)
     x, y = local[:, 0], local[:, 1]
     return np.column_stack([c[0] + co * x - si * y, c[1] + si * x + co * y])
@@ -712,7 +702,7 @@ def box_vertices(w, h, center=(0.0, 0.0), angle=0.0) -> np.ndarray:
     >>> box_vertices(2, 1).tolist()
     [[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]]
     """
-    hw, hh = 0.5 * _number(w, "w"), 0.5 * _number(h, "h")
+    hw, hh = 0.5 * number(w, "w", positive=True), 0.5 * number(h, "h", positive=True)
     local = np.array([[-hw, -hh], [hw, -hh], [hw, hh], [-hw, hh]])
     return _place(local, center, angle)
 
@@ -748,7 +738,7 @@ def ellipse_vertices(a, b, segments=64, center=(0.0, 0.0), angle=0.0) -> np.ndar
     >>> round(polygon_area(v) / np.pi, 12)
     2.0
     """
-    a, b = _number(a, "a"), _number(b, "b")
+    a, b = number(a, "a", positive=True), number(b, "b", positive=True)
     n = _segments(segments)
     k = _area_preserving_scale(n)
     t = 2.0 * np.pi * np.arange(n) / n
@@ -814,10 +804,10 @@ def outline(shape, segments: int = 64) -> np.ndarray:
     if isinstance(shape, Ellipse):
         return ellipse_vertices(shape.a, shape.b, shape.segments, shape.center, shape.angle)
     if isinstance(shape, Circle):
-        r = _number(shape.radius, "Circle.radius")
+        r = number(shape.radius, "Circle.radius", positive=True)
         return ellipse_vertices(r, r, segments, shape.center)
     if isinstance(shape, Segment):
-        r = _number(shape.radius, "Segment.radius", positive=False)
+        r = number(shape.radius, "Segment.radius")
         if not r > 0:
             raise ValueError(f"Segment.radius: must be > 0 for an outline (no area), got {r}")
         return _capsule(shape.a, shape.b, r, _segments(segments))

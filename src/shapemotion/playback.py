@@ -42,6 +42,7 @@ import numpy as np
 import pymunk
 
 from shapemotion import model
+from shapemotion._validate import number
 from shapemotion.geometry import convex_pieces, outline, polygon_moments
 
 __all__ = [
@@ -232,16 +233,6 @@ class Scene:
 # --------------------------------------------------------------------------- validation
 
 
-def _positive(value, what: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what}: must be a number, got {value!r}") from exc
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"{what}: must be a finite number > 0, got {value!r}")
-    return x
-
-
 def _check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
     """Validated pieces (float64) and the r_max actually used."""
     if not isinstance(t, Track):
@@ -255,7 +246,7 @@ def _check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
             raise ValueError(f"mover {t.name!r}: piece {k} must be (K >= 3, 2) finite, "
                              f"got shape {a.shape}")
         pieces.append(a)
-    r = _positive(t.r_max, f"mover {t.name!r}: r_max")
+    r = number(t.r_max, f"mover {t.name!r}: r_max", positive=True)
     # A too small r_max would break the motion bound: trust the vertices.
     r = max(r, max(float(np.hypot(p[:, 0], p[:, 1]).max()) for p in pieces))
     if isinstance(t.samples, bool) or not isinstance(t.samples, int | np.integer):
@@ -263,7 +254,7 @@ def _check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
     if not 2 <= t.samples <= model.LIMITS["samples"]:
         raise ValueError(f"mover {t.name!r} has {t.samples} samples; it needs at least 2 "
                          f"and the limit is {model.LIMITS['samples']}")
-    _positive(t.tolerance, f"mover {t.name!r}: tolerance")
+    number(t.tolerance, f"mover {t.name!r}: tolerance", positive=True)
     if not callable(t.poses_at):
         raise TypeError(f"mover {t.name!r}: poses_at must be callable")
     return tuple(pieces), r
@@ -318,7 +309,7 @@ def check_limits(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = 
             if n > lim[key]:
                 raise ValueError(f"{kind} {it.name!r} has {n} {key}; the limit is {lim[key]}")
     if playback is not None:
-        _positive(playback.duration, "playback.duration")
+        number(playback.duration, "playback.duration", positive=True)
         if playback.steps is not None:
             st = playback.steps
             if isinstance(st, bool) or not isinstance(st, int | np.integer) or st < 1:
@@ -447,7 +438,7 @@ def _static_shapes(ob: model.Obstacle, body: pymunk.Body
     sh = ob.shape
     what = f"obstacle {ob.name!r}"
     if isinstance(sh, model.Circle):
-        r = _positive(sh.radius, f"{what}: radius")
+        r = number(sh.radius, f"{what}: radius", positive=True)
         cx, cy = float(sh.center[0]), float(sh.center[1])
         return [pymunk.Circle(body, r, offset=(cx, cy))], (cx - r, cy - r, cx + r, cy + r)
     if isinstance(sh, model.Segment):
@@ -480,10 +471,10 @@ def _prop_body(pr: model.Prop, nudge: float = 0.0
 
     The pieces are turned by ``nudge`` about the centroid (see :data:`NUDGE`).
     """
-    mass = _positive(pr.mass, f"prop {pr.name!r}: mass")
+    mass = number(pr.mass, f"prop {pr.name!r}: mass", positive=True)
     sh = pr.shape
     if isinstance(sh, model.Circle):
-        r = _positive(sh.radius, f"prop {pr.name!r}: radius")
+        r = number(sh.radius, f"prop {pr.name!r}: radius", positive=True)
         body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, r))
         body.position = (float(sh.center[0]), float(sh.center[1]))
         return body, [pymunk.Circle(body, r)], 2.0 * r

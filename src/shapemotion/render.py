@@ -24,6 +24,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from shapemotion._validate import number
+
 __all__ = [
     "GIF_COLOURS",
     "GREY_LEVELS",
@@ -147,16 +149,6 @@ def _check_size(size, lo: int = 16, hi: int = 8192) -> tuple[int, int]:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"size: expected (width, height) in pixels, got {size!r}") from exc
     return _check_int(w, "size[0]", lo, hi), _check_int(h, "size[1]", lo, hi)
-
-
-def _check_positive(value, name: str, hi: float = math.inf) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be a number, got {value!r}") from exc
-    if not (math.isfinite(x) and 0 < x <= hi):
-        raise ValueError(f"{name}: must be > 0 and <= {hi}, got {value!r}")
-    return x
 
 
 def _place(outline: np.ndarray, poses: np.ndarray) -> np.ndarray:
@@ -452,9 +444,9 @@ def render_gif(result, *, frames: int = 120, fps: float = 30, size=(600, 600), d
     from PIL import Image, ImageDraw
 
     frames = _check_int(frames, "frames", 1, 10_000)
-    fps = _check_positive(fps, "fps", 100.0)
+    fps = number(fps, "fps", positive=True, hi=100.0)
     w, h = _check_size(size)
-    dpi = _check_positive(dpi, "dpi", 2400.0)
+    dpi = number(dpi, "dpi", positive=True, hi=2400.0)
     scene = _Scene(result)
     if not scene.movers:
         raise ValueError("result: no movers to render")
@@ -693,7 +685,7 @@ def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
     from matplotlib.patches import Patch, Polygon
 
     w, h = _check_size(size)
-    dpi = _check_positive(dpi, "dpi", 2400.0)
+    dpi = number(dpi, "dpi", positive=True, hi=2400.0)
     scene = _Scene(result)
     fig = _figure((w, h), dpi)
     ax = fig.add_subplot()
@@ -1008,7 +1000,7 @@ def compare_png(rows, paths, scenario, *, size=(1500, 520), dpi: float = 100) ->
     from matplotlib.patches import Polygon
 
     w, h = _check_size(size)
-    dpi = _check_positive(dpi, "dpi", 2400.0)
+    dpi = number(dpi, "dpi", positive=True, hi=2400.0)
     rows, paths = list(rows), list(paths)
     es = [float(r["e"]) for r in rows] + [float(p["e"]) for p in paths]
     lo, hi = (min(es), max(es)) if es else (0.0, 1.0)

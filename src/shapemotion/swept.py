@@ -66,6 +66,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from shapemotion._validate import number
 from shapemotion.geometry import outline, validate_polygon
 from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
 from shapemotion.poses import as_poses, vertices_at
@@ -140,16 +141,6 @@ def _body(vertices) -> np.ndarray:
     v = validate_polygon(vertices, "vertices")
     keep = np.any(v != np.roll(v, -1, axis=0), axis=1)  # zero-length edges sweep nothing
     return v[keep]
-
-
-def _rtol(rtol) -> float:
-    try:
-        x = float(rtol)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"rtol: must be a number, got {rtol!r}") from exc
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"rtol: must be a finite number > 0, got {rtol!r}")
-    return x
 
 
 def _samples(samples) -> int | None:
@@ -831,7 +822,7 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
     4.0
     """
     body = _body(vertices)
-    rtol = _rtol(rtol)
+    rtol = number(rtol, "rtol", positive=True)
     n = _samples(samples)
     if callable(poses_at):
         if n is None:
