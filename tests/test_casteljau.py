@@ -223,6 +223,7 @@ def test_scalar_s_returns_one_pose(paper_three):
         ({"weights": [1, -2]}, r"weights\[1\]: must be > 0, got -2"),
         ({"weights": [1, np.inf]}, r"weights\[1\]: must be finite"),
         ({"weights": [1, 1, 1]}, "expected 2 weights"),
+        ({"weights": [1, 1e5]}, "the largest weight is 1e[+]05 times the smallest; at most"),
         ({"e": 1.2}, "axes are swapped"),
         ({"e": -0.1}, r"e: must be in \(0, 1\]"),
         ({"s": [0.2, 1.5]}, r"s\[1\]: must be in \[0, 1\], got 1.5"),

@@ -55,3 +55,17 @@ def test_help_and_version(capsys):
     assert "shapemotion" in capsys.readouterr().out
     assert main(["motion", "--help"]) == 0
     assert "--poses" in capsys.readouterr().out
+
+
+def test_motion_finds_a_pole_between_printed_samples(capsys):
+    # θ12 = 150°, e = 0.1, weights (1, 0.468): W_y < 0 only for s in about [0.713, 0.758],
+    # between the 11 printed samples; the dense check still refuses the motion.
+    assert main(["motion", "--poses", "0,0,0;0,10,150", "--e", "0.1", "--weights", "1,0.468",
+                 "--samples", "11"]) == 2
+    assert "vanishes" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("weights", ["1,,1", "", "1,2,3"])
+def test_motion_weight_lists_are_checked(weights, capsys):
+    assert main(["motion", "--poses", "0,0,0;1,1,1", "--e", "0.5", "--weights", weights]) == 2
+    assert capsys.readouterr().err.startswith("error: --weights")

@@ -67,7 +67,8 @@ def test_e_source_and_overrides():
      (Overrides(weights=(1, -1, 1)), r"--weights\[1\]: must be > 0"),
      (Overrides(e=2.0), "axes are swapped"),
      (Overrides(samples=1), "--samples: must be in"),
-     (Overrides(tolerance=0.0), "--tolerance")],
+     (Overrides(tolerance=0.0), "--tolerance"),
+     (Overrides(tolerance=1e-12), r"--tolerance: must be in \[1e-09, 1\)")],
 )
 def test_bad_overrides(ov, match):
     with pytest.raises(ValueError, match=match):
@@ -104,3 +105,21 @@ def test_prop_paths_carry_each_crate_to_its_final_pose():
         assert pr.touched and pr.displacement > 1.0
         moved = np.hypot(end[0] - start[0], end[1] - start[1])
         assert moved == pytest.approx(pr.displacement, rel=1e-9)
+
+
+def test_overlap_ignores_only_obstacles_that_cannot_overlap():
+    # A plank crossing a row of posts, with a crowd of posts far away: the filtered overlap
+    # must equal the overlap with every obstacle.
+    from shapemotion import swept
+    from shapemotion.geometry import shape_bounds
+    from shapemotion.model import Circle, Obstacle
+    from shapemotion.pipeline import _overlap
+
+    p = prepare_mover(_mover(e=0.1))
+    region = swept.swept_region(p.body.outline, p.motion.poses_at)
+    obs = [Obstacle(f"n{k}", Circle((4.0 + 3 * k, 8.0), 0.6)) for k in range(5)]
+    obs += [Obstacle(f"f{k}", Circle((100.0 + k, -50.0), 0.3)) for k in range(50)]
+    bounds = np.array([shape_bounds(o.shape)[:4] for o in obs])
+    fast = _overlap(swept, region, obs, bounds)
+    full = swept.swept_overlap_area(region, [swept.obstacle_geometry(o.shape) for o in obs])
+    assert fast == pytest.approx(full, rel=1e-12) and fast > 0

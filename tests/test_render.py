@@ -305,3 +305,15 @@ def test_renders_without_display_or_backend():
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("ok")
+
+
+def test_installed_paper_scenarios_match_the_shipped_ones():
+    # `shapemotion figures` works outside a checkout from copies installed with the package;
+    # they must not drift from scenarios/.
+    from importlib.resources import files
+
+    from conftest import SCENARIOS
+
+    for name in ("paper-two-poses.toml", "paper-three-poses.toml"):
+        installed = (files("shapemotion") / "paper" / name).read_text()
+        assert installed == (SCENARIOS / name).read_text(), name

@@ -127,3 +127,44 @@ def test_hundred_thousand_obstacles_are_refused_not_crashed(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "obstacles" in err and "20000" in err and "100000" in err
     assert not out.exists()
+
+
+def test_run_format_json_without_out_prints_only_json(capsys):
+    assert main(["run", str(SCENARIOS / "thin-wall.toml"), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out)["scenario"] == "thin-wall"
+
+
+def test_check_reports_every_file_and_fails_if_any_is_bad(capsys):
+    good = str(SCENARIOS / "thin-wall.toml")
+    bad = str(Path(__file__).parent / "data" / "invalid" / "nan.toml")
+    assert main(["check", good, bad, str(SCENARIOS / "crates.toml")]) == 2
+    cap = capsys.readouterr()
+    assert cap.out.count(": ok") == 2 and cap.err.count("error: ") == 1
+
+
+def test_unwritable_outputs_are_refused_before_running(tmp_path, capsys):
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    scen = str(SCENARIOS / "three-pose-post.toml")
+    assert main(["render", scen, "-o", str(afile / "x.png")]) == 2
+    assert "-o: " in capsys.readouterr().err
+    (tmp_path / "dir.png").mkdir()
+    assert main(["render", scen, "-o", str(tmp_path / "dir.png")]) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert main(["run", scen, "--out", str(afile / "sub")]) == 2
+    assert "--out: " in capsys.readouterr().err
+
+
+def test_a_pole_met_during_refinement_names_the_file_and_mover(tmp_path, capsys):
+    # W_y vanishes only in a window about 1e-5 wide that the loader's 1001-point check
+    # steps over (weights found by bisection on the pole's edge); refinement finds it.
+    path = tmp_path / "pole.toml"
+    path.write_text('[[movers]]\nname = "m"\nbody = { type = "box", size = [1, 0.1] }\n'
+                    "poses = [[0, 0, 0], [0, 10, 150]]\nweights = [1, 0.4689893005907897]\n"
+                    "e = 0.1\nsamples = 11\n\n[[obstacles]]\nname = \"o\"\ntype = \"circle\"\n"
+                    "center = [30, 30]\nradius = 1\n")
+    assert main(["check", str(path)]) == 0
+    capsys.readouterr()
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: movers[0].weights: " in err and "vanishes" in err

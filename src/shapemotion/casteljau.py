@@ -22,6 +22,11 @@ __all__ = ["DenominatorError", "casteljau", "check_weights", "rational_bezier"]
 #: vanished: the pose would be at (or numerically near) infinity.
 W_MIN_REL = 1e-9
 
+#: Largest supported ratio of the largest to the smallest weight. Beyond it the motion
+#: crowds into one control pose faster than adaptive sampling resolves (swept areas
+#: then miss their 1e-4 accuracy), and the vanishing test above loses its meaning.
+MAX_WEIGHT_RATIO = 1e4
+
 _CHUNK = 1 << 14  # s values per block: keeps the per-level arrays in cache
 
 
@@ -77,6 +82,13 @@ def check_weights(weights, count: int, name: str = "weights") -> np.ndarray:
             raise ValueError(f"{name}[{i}]: must be finite, got {wi}")
         if wi <= 0:
             raise ValueError(f"{name}[{i}]: must be > 0, got {wi:g}")
+    ratio = float(w.max() / w.min())
+    if ratio > MAX_WEIGHT_RATIO * (1 + 1e-9):
+        raise ValueError(
+            f"{name}: the largest weight is {ratio:.3g} times the smallest; at most "
+            f"{MAX_WEIGHT_RATIO:g} is supported (only ratios matter: rescale or bring them "
+            f"closer)"
+        )
     return w
 
 

@@ -15,6 +15,7 @@ import traceback
 import numpy as np
 
 from shapemotion._version import __version__
+from shapemotion.model import LIMITS
 
 EXIT_OK, EXIT_COLLISION, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -32,12 +33,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _floats(text: str, what: str) -> tuple[float, ...]:
+    fields = text.replace(" ", "").split(",")
+    if not text.strip() or "" in fields:
+        raise UsageError(f"{what}: expected comma-separated numbers with none empty, "
+                         f"got {text!r}")
     try:
-        vals = tuple(float(v) for v in text.replace(" ", "").split(",") if v != "")
+        vals = tuple(float(v) for v in fields)
     except ValueError:
         raise UsageError(f"{what}: expected comma-separated numbers, got {text!r}") from None
-    if not vals:
-        raise UsageError(f"{what}: expected comma-separated numbers, got {text!r}")
     for v in vals:
         if not np.isfinite(v):
             raise UsageError(f"{what}: must be finite, got {text!r}")
@@ -71,11 +74,18 @@ def cmd_motion(args) -> int:
     from shapemotion.casteljau import casteljau
 
     ctrl = parse_poses(args.poses)
-    weights = _floats(args.weights, "--weights") if args.weights else None
-    if args.samples < 2:
-        raise UsageError(f"--samples: must be >= 2, got {args.samples}")
+    weights = _floats(args.weights, "--weights") if args.weights is not None else None
+    if weights is not None and len(weights) != len(ctrl):
+        raise UsageError(f"--weights: expected {len(ctrl)} weights (one per pose), "
+                         f"got {len(weights)}")
+    limit = LIMITS["samples"]
+    if not 2 <= args.samples <= limit:
+        raise UsageError(f"--samples: must be in [2, {limit}], got {args.samples}")
     s = np.linspace(0.0, 1.0, args.samples)
     try:
+        # a denominator that vanishes between the printed samples is still a pole
+        casteljau(ctrl, np.linspace(0.0, 1.0, 4097), e=args.e, weights=weights,
+                  frame=args.frame)
         poses = casteljau(ctrl, s, e=args.e, weights=weights, frame=args.frame)
     except ValueError as exc:
         raise UsageError(_cli_names(str(exc))) from None
@@ -106,7 +116,7 @@ def _overrides(args):
     from shapemotion.model import Overrides
 
     weights = None
-    if getattr(args, "weights", None):
+    if getattr(args, "weights", None) is not None:
         weights = _floats(args.weights, "--weights")
     return Overrides(e=args.e, weights=weights, frame=args.frame, mover=args.mover,
                      samples=args.samples, tolerance=args.tolerance)
@@ -115,10 +125,16 @@ def _overrides(args):
 def cmd_check(args) -> int:
     """Validate scenario files and summarise their bodies, poses and obstacles."""
     from shapemotion.pipeline import prepare_mover
-    from shapemotion.scenario import load_scenario
+    from shapemotion.scenario import ScenarioError, load_scenario
 
+    failed = 0
     for path in args.files:
-        sc = load_scenario(path)
+        try:
+            sc = load_scenario(path)
+        except ScenarioError as exc:
+            print(f"error: {_one_line(exc)}", file=sys.stderr)
+            failed += 1
+            continue
         print(f"{path}: ok — {sc.name}")
         if sc.description:
             print(f"  {sc.description}")
@@ -129,13 +145,16 @@ def cmd_check(args) -> int:
             print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
                   f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
                   f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
+            ox, oy, oa = b.offset
+            print(f"    principal frame in the body frame: centroid ({ox:.6g}, {oy:.6g}), "
+                  f"major axis at {np.rad2deg(oa):.6g}°")
             poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
             print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
         for o in sc.obstacles:
             print(f"  obstacle {o.name}: {type(o.shape).__name__.lower()}")
         for p in sc.props:
             print(f"  prop {p.name}: {type(p.shape).__name__.lower()}, mass {p.mass:g}")
-    return EXIT_OK
+    return EXIT_BAD_INPUT if failed else EXIT_OK
 
 
 def cmd_run(args) -> int:
@@ -164,10 +183,10 @@ def cmd_run(args) -> int:
             files[out / "figure.png"] = _png_bytes(result, opts)
     if out is not None:
         write_outputs(files)
-    if args.format == "text" or out is None:
-        sys.stdout.write(report.to_text(rep))
-    elif args.format == "json":
+    if args.format == "json":
         sys.stdout.write(report.to_json(rep))
+    elif args.format == "text" or out is None:  # without --out, the summary is the output
+        sys.stdout.write(report.to_text(rep))
     if files:
         print(f"wrote {', '.join(str(f) for f in files)}", file=sys.stderr)
     if args.fail_on_collision and result.collided:
@@ -218,7 +237,7 @@ def _png_bytes(result, opts) -> bytes:
 
 def cmd_render(args) -> int:
     """Render a scenario's motion off-screen to a GIF animation or a PNG figure."""
-    from shapemotion._io import atomic_write
+    from shapemotion._io import atomic_write, check_out_file
     from shapemotion.pipeline import run_scenario
     from shapemotion.scenario import load_scenario
 
@@ -226,6 +245,7 @@ def cmd_render(args) -> int:
     if suffix not in ("gif", "png"):
         raise UsageError(f"-o: the file must end in .gif or .png, got {args.output!r}")
     opts = _render_options(args)
+    check_out_file(args.output, "-o")
     sc = load_scenario(args.scenario)
     result = run_scenario(sc, _overrides(args))
     data = _gif_bytes(result, opts) if suffix == "gif" else _png_bytes(result, opts)
@@ -242,9 +262,14 @@ def cmd_figures(args) -> int:
     from shapemotion._io import check_out_dir, write_outputs
 
     out = check_out_dir(args.out)
-    scen = Path(args.scenarios)
-    if not scen.is_dir():
-        raise UsageError(f"--scenarios: {scen} is not a directory")
+    if args.scenarios is None:
+        from importlib.resources import files
+
+        scen = Path(str(files("shapemotion") / "paper"))
+    else:
+        scen = Path(args.scenarios)
+        if not scen.is_dir():
+            raise UsageError(f"--scenarios: {scen} is not a directory")
     figs = render.paper_figures(scen)
     write_outputs({out / name: data for name, data in figs.items()})
     print(f"wrote {len(figs)} figures to {out}: {', '.join(sorted(figs))}", file=sys.stderr)
@@ -279,6 +304,8 @@ def cmd_optimize(args) -> int:
     from shapemotion._io import check_out_dir
     from shapemotion.scenario import load_scenario
 
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: must be >= 1, got {args.workers}")
     sc = load_scenario(args.scenario)
     out = check_out_dir(args.out)
     problem = optimize.problem_from(sc, vary=args.vary, objective=args.objective,
@@ -343,7 +370,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=11, help="evenly spaced s values (default 11)")
     p.add_argument("--frame", choices=("start", "world"), default="start",
                    help="frame of Eq. (25): start (default, invariant) or world (literal)")
-    p.add_argument("--format", choices=("csv", "json"), default="csv")
+    p.add_argument("--format", choices=("csv", "json"), default="csv",
+                   help="csv (default) or json")
     p.set_defaults(func=cmd_motion)
 
     p = sub.add_parser("check", help="validate scenario files", description=cmd_check.__doc__)
@@ -376,8 +404,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("figures", help="regenerate the paper's figures 4-7",
                        description=cmd_figures.__doc__)
     p.add_argument("--out", required=True, help="directory for the PNG files")
-    p.add_argument("--scenarios", default="scenarios",
-                   help="folder holding paper-two-poses.toml and paper-three-poses.toml")
+    p.add_argument("--scenarios",
+                   help="folder holding paper-two-poses.toml and paper-three-poses.toml "
+                        "(default: the copies installed with shapemotion)")
     p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("compare", help="compare a grid of e and weights",

@@ -836,3 +836,29 @@ def radius_max(vertices, center=(0.0, 0.0)) -> float:
         raise ValueError("vertices: expected at least one point, got none")
     c = _center(center)
     return float(np.max(np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])))
+
+
+def shape_bounds(shape) -> tuple[float, float, float, float, float, float]:
+    """``(xmin, ymin, xmax, ymax, px, py)``: a box that contains the shape, and a point of it.
+
+    Cheap (no outline is built) and conservative: it may be larger than the
+    tight box, never smaller.
+    """
+    if isinstance(shape, Circle):
+        (x, y), r = shape.center, shape.radius
+        return x - r, y - r, x + r, y + r, x, y
+    if isinstance(shape, Segment):
+        (ax, ay), (bx, by), r = shape.a, shape.b, shape.radius
+        return min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r, ax, ay
+    if isinstance(shape, Box):
+        (w, h), (x, y) = shape.size, shape.center
+        c, sn = abs(math.cos(shape.angle)), abs(math.sin(shape.angle))
+        hx, hy = 0.5 * (w * c + h * sn), 0.5 * (w * sn + h * c)
+        return x - hx, y - hy, x + hx, y + hy, x, y
+    if isinstance(shape, Ellipse):
+        # the area-preserving polygon reaches at most 1.6 × the semi-axis (a triangle)
+        (x, y), r = shape.center, 1.6 * max(shape.a, shape.b)
+        return x - r, y - r, x + r, y + r, x, y
+    v = np.asarray(shape.vertices, dtype=np.float64)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return lo[0], lo[1], hi[0], hi[1], v[0, 0], v[0, 1]

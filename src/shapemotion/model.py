@@ -14,6 +14,7 @@ import numpy as np
 __all__ = [
     "FRAMES",
     "LIMITS",
+    "MIN_TOLERANCE",
     "Box",
     "Circle",
     "Ellipse",
@@ -32,6 +33,10 @@ __all__ = [
 ]
 
 FRAMES = ("start", "world")
+
+#: Smallest relative collision tolerance: below it the refinement needs more queries
+#: than a run can afford (and doubles run out of digits on large scenes).
+MIN_TOLERANCE = 1e-9
 
 #: Resource limits, enforced when a scenario is loaded and again by playback.
 #: pymunk has been reported to crash with tens of thousands of static shapes

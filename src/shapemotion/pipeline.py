@@ -13,10 +13,10 @@ import numpy as np
 
 from shapemotion import geometry
 from shapemotion._version import __version__
-from shapemotion.casteljau import casteljau, check_weights, rational_bezier
+from shapemotion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
 from shapemotion.distance import converged_length, object_norm_length, path_length
 from shapemotion.interpolants import check_e
-from shapemotion.model import FRAMES, LIMITS, Mover, Overrides, Scenario
+from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.poses import compose, inverse
 
 __all__ = [
@@ -128,9 +128,11 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
         raise ValueError(f"--frame: must be one of {', '.join(FRAMES)}, got {o.frame!r}")
     if o.samples is not None and not 2 <= o.samples <= LIMITS["samples"]:
         raise ValueError(f"--samples: must be in [2, {LIMITS['samples']}], got {o.samples}")
-    if o.tolerance is not None and not (np.isfinite(o.tolerance) and 0 < o.tolerance < 1):
-        raise ValueError(f"--tolerance: must be in (0, 1) (relative to the mover's size), "
-                         f"got {o.tolerance}")
+    if o.tolerance is not None and not (
+        np.isfinite(o.tolerance) and MIN_TOLERANCE <= o.tolerance < 1
+    ):
+        raise ValueError(f"--tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative to the "
+                         f"mover's size), got {o.tolerance}")
     movers = []
     for m in scenario.movers:
         changes = {}
@@ -250,6 +252,35 @@ def _prop_paths(props, prop_s, prop_poses) -> tuple:
     return tuple(out)
 
 
+def _overlap(swept, region, obstacles, bounds) -> float:
+    """Swept area inside obstacles; only obstacles whose box meets the region's count.
+
+    Far obstacles cannot overlap, and turning thousands of circles into fine
+    polygons for a union would cost seconds and gigabytes for nothing.
+    """
+    if not len(obstacles):
+        return 0.0
+    x0, y0, x1, y1 = region.geometry.bounds
+    near = ((bounds[:, 0] <= x1) & (bounds[:, 2] >= x0)
+            & (bounds[:, 1] <= y1) & (bounds[:, 3] >= y0))
+    geoms = [swept.obstacle_geometry(o.shape)
+             for o, k in zip(obstacles, near, strict=True) if k]
+    return swept.swept_overlap_area(region, geoms) if geoms else 0.0
+
+
+def _motion_error(sc: Scenario, exc: DenominatorError):
+    from shapemotion.scenario import ScenarioError
+
+    # the failing motion is the one that raises at that s
+    for i, m in enumerate(sc.movers):
+        try:
+            prepare_mover(m).motion.poses_at(np.array([exc.s]))
+        except DenominatorError:
+            return ScenarioError(sc.source or "<scenario>", f"movers[{i}].weights",
+                                 str(exc).removeprefix("weights: "))
+    return exc
+
+
 def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
                  measures: bool = True) -> RunResult:
     """Play a scenario back and measure it.
@@ -269,11 +300,19 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     -------
     RunResult
     """
-    from shapemotion import playback, swept
-
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
     prepared = [prepare_mover(m) for m in sc.movers]
+    try:
+        return _run(sc, overrides, prepared, measures)
+    except DenominatorError as exc:
+        # refinement reached an s between the loader's check points: name the mover
+        raise _motion_error(sc, exc) from None
+
+
+def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunResult:
+    from shapemotion import playback, swept
+
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
                        poses_at=p.motion.poses_at, samples=p.motion.samples,
@@ -290,7 +329,8 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     played = playback.play(tracks, sc.obstacles, sc.props, sc.playback,
                            observer=record if sc.props else None)
     prop_paths = _prop_paths(sc.props, prop_s, prop_poses)
-    obstacle_geoms = [swept.obstacle_geometry(o.shape) for o in sc.obstacles]
+    bounds = (np.array([geometry.shape_bounds(o.shape)[:4] for o in sc.obstacles])
+              if sc.obstacles else np.zeros((0, 4)))
     results = []
     for p, coll in zip(prepared, played.movers, strict=True):
         m = p.motion
@@ -298,7 +338,7 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
         region = overlap = None
         if measures:
             region = swept.swept_region(p.body.outline, m.poses_at)
-            overlap = swept.swept_overlap_area(region, obstacle_geoms) if obstacle_geoms else 0.0
+            overlap = _overlap(swept, region, sc.obstacles, bounds)
         plen, _, _ = converged_length(m.poses_at, path_length)
         a, b = p.body.a, p.body.b
         olen, _, _ = converged_length(m.poses_at, lambda q, a=a, b=b: object_norm_length(q, a, b))

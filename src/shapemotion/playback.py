@@ -43,7 +43,7 @@ import pymunk
 
 from shapemotion import model
 from shapemotion._validate import number
-from shapemotion.geometry import convex_pieces, outline, polygon_moments
+from shapemotion.geometry import convex_pieces, outline, polygon_moments, shape_bounds
 
 __all__ = [
     "Clearance",
@@ -1497,32 +1497,6 @@ def _simulate(tracks, checked, obstacles, props, playback, observer, scene=None)
 CULL_MIN = 64
 
 
-def _obstacle_box(shape) -> tuple[float, float, float, float, float, float]:
-    """A bounding box that contains the obstacle, and one point inside it.
-
-    Cheap (no outline is built) and conservative: it may be larger than the
-    tight box, never smaller.
-    """
-    if isinstance(shape, model.Circle):
-        (x, y), r = shape.center, shape.radius
-        return x - r, y - r, x + r, y + r, x, y
-    if isinstance(shape, model.Segment):
-        (ax, ay), (bx, by), r = shape.a, shape.b, shape.radius
-        return min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r, ax, ay
-    if isinstance(shape, model.Box):
-        (w, h), (x, y) = shape.size, shape.center
-        c, sn = abs(math.cos(shape.angle)), abs(math.sin(shape.angle))
-        hx, hy = 0.5 * (w * c + h * sn), 0.5 * (w * sn + h * c)
-        return x - hx, y - hy, x + hx, y + hy, x, y
-    if isinstance(shape, model.Ellipse):
-        # the area-preserving polygon reaches at most 1.6 × the semi-axis (a triangle)
-        (x, y), r = shape.center, 1.6 * max(shape.a, shape.b)
-        return x - r, y - r, x + r, y + r, x, y
-    v = np.asarray(shape.vertices, dtype=np.float64)
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    return lo[0], lo[1], hi[0], hi[1], v[0, 0], v[0, 1]
-
-
 def _near_obstacles(tracks, checked, obstacles):
     """The obstacles that could touch a mover or hold its smallest clearance.
 
@@ -1534,7 +1508,7 @@ def _near_obstacles(tracks, checked, obstacles):
     either. Dropping the rest leaves contacts and clearance unchanged, and spares
     pymunk thousands of far shapes.
     """
-    boxes = np.array([_obstacle_box(ob.shape) for ob in obstacles], dtype=np.float64)
+    boxes = np.array([shape_bounds(ob.shape) for ob in obstacles], dtype=np.float64)
     keep = np.zeros(len(obstacles), dtype=bool)
     for t, (pieces, r) in zip(tracks, checked, strict=True):
         s = np.linspace(0.0, 1.0, 257)

@@ -34,6 +34,7 @@ from shapemotion.interpolants import check_e
 from shapemotion.model import (
     FRAMES,
     LIMITS,
+    MIN_TOLERANCE,
     Box,
     Circle,
     Ellipse,
@@ -729,6 +730,10 @@ def _playback(value) -> Playback:
         if not 0 < tolerance < 1:
             raise _Bad("playback.tolerance",
                        f"must be > 0 and < 1 (relative to the mover's size), "
+                       f"got {_got(t['tolerance'])}")
+        if tolerance < MIN_TOLERANCE:
+            raise _Bad("playback.tolerance",
+                       f"must be at least {MIN_TOLERANCE:g} (relative to the mover's size), "
                        f"got {_got(t['tolerance'])}")
     gravity = _point(t["gravity"], "playback.gravity") if "gravity" in t else pb.gravity
     return Playback(duration, steps, tolerance, gravity)
