@@ -109,8 +109,10 @@ _VARY_POSE_RE = re.compile(r"poses\[(0|[1-9][0-9]{0,5})\]")
 _BARE_KEY_RE = re.compile(r"[A-Za-z0-9_-]+")
 
 
-class ScenarioError(Exception):
-    """A scenario that cannot be loaded.
+class ScenarioError(ValueError):
+    """A scenario that cannot be loaded (or, found while running, a motion it cannot make).
+
+    A ValueError, so that code handling bad input in general catches it too.
 
     Attributes
     ----------
