@@ -714,7 +714,7 @@ def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
                 label=f"{m.name}: e = {float(m.motion.e):.3g}, weights ({w_txt}), "
                       f"frame {m.motion.frame}")
         ax.plot(ctrl[:, 0], ctrl[:, 1], ls="--", marker="o", ms=4, color=_OI["dark"], lw=0.9,
-                zorder=4, label="control polygon" if i == 0 else None)
+                zorder=4, label="control polygon (principal-frame centroids)" if i == 0 else None)
         pts = [c.point for c in _contacts(m) if c.point is not None]
         if pts:
             pts = np.asarray(pts, dtype=np.float64)

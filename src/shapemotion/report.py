@@ -86,6 +86,7 @@ def run_to_dict(result) -> dict:
         "playback": {
             "duration": _f(sc.playback.duration), "steps": result.steps,
             "tolerance": _f(sc.playback.tolerance),
+            "gravity": [_f(g) for g in sc.playback.gravity],
         },
         "movers": [mover_to_dict(m) for m in result.movers],
         "obstacles": [o.name for o in sc.obstacles],
