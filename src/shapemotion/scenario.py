@@ -943,25 +943,26 @@ def _degrees(rad: float) -> float:
     return d
 
 
+def _placed(d: dict, shape) -> dict:
+    """Add a box's or ellipse's center and angle to ``d`` where they are not the default."""
+    if tuple(shape.center) != (0.0, 0.0):
+        d["center"] = [float(c) for c in shape.center]
+    if shape.angle != 0.0:
+        d["angle"] = _degrees(shape.angle)
+    return d
+
+
 def _shape_dict(shape) -> dict:
     if isinstance(shape, Box):
-        d = {"type": "box", "size": [float(shape.size[0]), float(shape.size[1])]}
-        if tuple(shape.center) != (0.0, 0.0):
-            d["center"] = [float(c) for c in shape.center]
-        if shape.angle != 0.0:
-            d["angle"] = _degrees(shape.angle)
-        return d
+        return _placed({"type": "box", "size": [float(shape.size[0]), float(shape.size[1])]},
+                       shape)
     if isinstance(shape, PolygonShape):
         return {"type": "polygon", "vertices": [[float(x), float(y)] for x, y in shape.vertices]}
     if isinstance(shape, Ellipse):
         d = {"type": "ellipse", "a": float(shape.a), "b": float(shape.b)}
         if shape.segments != 64:
             d["segments"] = int(shape.segments)
-        if tuple(shape.center) != (0.0, 0.0):
-            d["center"] = [float(c) for c in shape.center]
-        if shape.angle != 0.0:
-            d["angle"] = _degrees(shape.angle)
-        return d
+        return _placed(d, shape)
     if isinstance(shape, Circle):
         return {"type": "circle", "center": [float(c) for c in shape.center],
                 "radius": float(shape.radius)}
