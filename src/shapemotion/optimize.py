@@ -43,6 +43,7 @@ import numpy as np
 from shapemotion._version import __version__
 from shapemotion.casteljau import DenominatorError
 from shapemotion.model import Optimize, Scenario, VaryPose
+from shapemotion.report import fmt_number, json_float
 from shapemotion.scenario import DEFAULT_WEIGHT_RANGE, MAX_BUDGET, OBJECTIVES
 
 __all__ = [
@@ -697,29 +698,22 @@ class OptimizeResult:
         return len(self.history)
 
 
-def _f(v):
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 def _short(v: float) -> float:
     """A bound as written (theta's radians -> degrees is not exact: 29.999999999999996)."""
     return float(f"{v:.12g}")
 
 
 def _values(problem: Problem, x) -> dict:
-    return {v.name: _f(v.display(xi)) for v, xi in zip(problem.variables, x, strict=True)}
+    return {v.name: json_float(v.display(xi)) for v, xi in zip(problem.variables, x, strict=True)}
 
 
 def _eval_dict(problem: Problem, ev: Evaluation) -> dict:
     return {
         "evaluation": ev.index,
-        "x": [_f(v.display(xi)) for v, xi in zip(problem.variables, ev.x, strict=True)],
-        "objective": _f(ev.objective),
+        "x": [json_float(v.display(xi)) for v, xi in zip(problem.variables, ev.x, strict=True)],
+        "objective": json_float(ev.objective),
         "feasible": bool(ev.feasible),
-        "clearance": _f(ev.clearance),
+        "clearance": json_float(ev.clearance),
         "collided": ev.collided,
         "error": ev.error,
     }
@@ -770,9 +764,9 @@ def _improvement(problem: Problem, baseline: Evaluation, best: Evaluation | None
                                                               best.objective))
     within = abs(diff) <= bound
     imp = 0.0 if within else diff
-    out.update(absolute=_f(imp), difference=_f(diff), error_bound=_f(bound),
+    out.update(absolute=json_float(imp), difference=json_float(diff), error_bound=json_float(bound),
                within_error_bound=bool(within),
-               relative=_f(imp / baseline.objective) if baseline.objective else None)
+               relative=json_float(imp / baseline.objective) if baseline.objective else None)
     out["note"] = (f"improvement = baseline - best; reported as 0 when |difference| <= "
                    f"error_bound ({how})")
     if not baseline.feasible:
@@ -789,18 +783,9 @@ def _best_scenario(problem: Problem, best: Evaluation) -> Scenario:
 
 
 def _markdown(rep: dict) -> str:
-    def num(v, digits=6):
-        if v is None:
-            return "—"
-        if isinstance(v, bool):
-            return "yes" if v else "no"
-        if isinstance(v, int):
-            return str(v)
-        return f"{v:.{digits}g}"
-
     b, best = rep["baseline"], rep["best"]
     lines = [f"# Optimisation of `{rep['scenario']}`, mover `{rep['mover']}`", ""]
-    lines += [f"Objective **{rep['objective']}**, clearance margin {num(rep['clearance'])}, "
+    lines += [f"Objective **{rep['objective']}**, clearance margin {fmt_number(rep['clearance'])}, "
               f"{rep['evaluations']} of {rep['budget']} evaluations, seed {rep['seed']}"
               + (" (**interrupted**)" if rep["interrupted"] else "") + ".", ""]
     if best is None:
@@ -814,15 +799,15 @@ def _markdown(rep: dict) -> str:
                 return None
             v = d["metrics"].get(key) if key in d["metrics"] else d.get(key)
             return v.get(sub) if isinstance(v, dict) and sub else v
-        lines.append(f"| {label} | {num(get(b))} | {num(get(best))} |")
+        lines.append(f"| {label} | {fmt_number(get(b))} | {fmt_number(get(best))} |")
 
     row(rep["objective"] + " (objective)", "objective")
     row("feasible", "feasible")
     for name in rep["variables"]:
         nm = name["name"]
         unit = " (°)" if name["unit"] == "deg" else ""
-        lines.append(f"| {nm}{unit} | {num(b['values'][nm])} | "
-                     f"{num(best['values'][nm] if best else None)} |")
+        lines.append(f"| {nm}{unit} | {fmt_number(b['values'][nm])} | "
+                     f"{fmt_number(best['values'][nm] if best else None)} |")
     row("swept area", "swept_area")
     row("swept area error bound", "swept_area_error_bound")
     row("swept overlap area", "swept_overlap_area")
@@ -831,9 +816,10 @@ def _markdown(rep: dict) -> str:
     row("min clearance", "clearance", "min")
     row("collided", "collided")
     imp = rep["improvement"]
-    lines += ["", f"Improvement: {num(imp['absolute'])} (relative {num(imp['relative'])}); "
-                  f"raw difference {num(imp['difference'])}, error bound "
-                  f"{num(imp['error_bound'])}.", ""]
+    lines += ["", f"Improvement: {fmt_number(imp['absolute'])} "
+                  f"(relative {fmt_number(imp['relative'])}); "
+                  f"raw difference {fmt_number(imp['difference'])}, "
+                  f"error bound {fmt_number(imp['error_bound'])}.", ""]
     if imp["note"]:
         lines += [f"_{imp['note']}_", ""]
     infeasible = sum(1 for h in rep["history"] if not h["feasible"])
@@ -941,7 +927,7 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
         "version": __version__,
         "mover": problem.mover,
         "objective": problem.objective,
-        "clearance": _f(problem.clearance),
+        "clearance": json_float(problem.clearance),
         "budget": problem.budget,
         "seed": problem.seed,
         "interrupted": interrupted,
@@ -954,7 +940,7 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
         "baseline": entry(baseline, base_run),
         "best": entry(best, best_run) if best is not None else None,
         "improvement": _improvement(problem, baseline, best, base_run, best_run),
-        "clearance_at_best": _f(best.clearance) if best is not None else None,
+        "clearance_at_best": json_float(best.clearance) if best is not None else None,
         "history": [_eval_dict(problem, ev) for ev in history],
         "outputs": files,
     }

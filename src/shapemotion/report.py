@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 
-__all__ = ["run_to_dict", "to_json", "to_markdown", "to_text"]
+__all__ = ["fmt_number", "json_float", "run_to_dict", "to_json", "to_markdown", "to_text"]
 
 
-def _f(x):
+def json_float(x):
     """A plain float (or None) for JSON; never NaN or inf."""
     if x is None:
         return None
@@ -23,14 +23,19 @@ def _f(x):
 
 
 def _pt(p):
-    return None if p is None else [_f(p[0]), _f(p[1])]
+    return None if p is None else [json_float(p[0]), json_float(p[1])]
 
 
 def _contact(c) -> dict:
     return {
-        "with": c.with_, "kind": c.kind, "s_start": _f(c.s_start), "s_end": _f(c.s_end),
-        "max_depth": _f(c.max_depth), "s_max_depth": _f(c.s_max_depth),
-        "point": _pt(c.point), "normal": _pt(c.normal),
+        "with": c.with_,
+        "kind": c.kind,
+        "s_start": json_float(c.s_start),
+        "s_end": json_float(c.s_end),
+        "max_depth": json_float(c.max_depth),
+        "s_max_depth": json_float(c.s_max_depth),
+        "point": _pt(c.point),
+        "normal": _pt(c.normal),
     }
 
 
@@ -40,30 +45,44 @@ def mover_to_dict(m) -> dict:
     out = {
         "name": m.name,
         "body": {
-            "area": _f(body.area), "a": _f(body.a), "b": _f(body.b), "e": _f(body.e),
-            "convex_pieces": body.convex_pieces, "size": _f(body.size),
-            "offset": {"x": _f(body.offset[0]), "y": _f(body.offset[1]),
-                       "angle_deg": _f(np.rad2deg(body.offset[2]))},
+            "area": json_float(body.area),
+            "a": json_float(body.a),
+            "b": json_float(body.b),
+            "e": json_float(body.e),
+            "convex_pieces": body.convex_pieces,
+            "size": json_float(body.size),
+            "offset": {
+                "x": json_float(body.offset[0]),
+                "y": json_float(body.offset[1]),
+                "angle_deg": json_float(np.rad2deg(body.offset[2])),
+            },
         },
         "motion": {
-            "e": _f(motion.e), "e_source": motion.e_source,
-            "weights": [_f(w) for w in motion.weights], "frame": motion.frame,
-            "degree": motion.degree, "samples": motion.samples,
+            "e": json_float(motion.e),
+            "e_source": motion.e_source,
+            "weights": [json_float(w) for w in motion.weights],
+            "frame": motion.frame,
+            "degree": motion.degree,
+            "samples": motion.samples,
         },
         "collision": {
-            "collided": bool(coll.collided), "first_contact_s": _f(coll.first_contact_s),
-            "contact_fraction": _f(coll.contact_fraction), "max_depth": _f(coll.max_depth),
+            "collided": bool(coll.collided),
+            "first_contact_s": json_float(coll.first_contact_s),
+            "contact_fraction": json_float(coll.contact_fraction),
+            "max_depth": json_float(coll.max_depth),
             "contacts": [_contact(c) for c in coll.contacts],
         },
-        "swept_area": _f(m.swept.area) if m.swept is not None else None,
-        "swept_area_error_bound": _f(m.swept.error_bound) if m.swept is not None else None,
-        "swept_overlap_area": _f(m.swept_overlap_area),
-        "clearance": {"min": _f(clr.min), "s": _f(clr.s), "with": clr.with_},
-        "path_length": _f(m.path_length),
-        "object_norm_length": _f(m.object_norm_length),
-        "deviation_from_bezier": _f(m.deviation_from_bezier),
-        "poses": [[_f(s), _f(p[0]), _f(p[1]), _f(np.rad2deg(p[2]))]
-                  for s, p in zip(m.s, m.poses, strict=True)],
+        "swept_area": json_float(m.swept.area) if m.swept is not None else None,
+        "swept_area_error_bound": json_float(m.swept.error_bound) if m.swept is not None else None,
+        "swept_overlap_area": json_float(m.swept_overlap_area),
+        "clearance": {"min": json_float(clr.min), "s": json_float(clr.s), "with": clr.with_},
+        "path_length": json_float(m.path_length),
+        "object_norm_length": json_float(m.object_norm_length),
+        "deviation_from_bezier": json_float(m.deviation_from_bezier),
+        "poses": [
+            [json_float(s), json_float(p[0]), json_float(p[1]), json_float(np.rad2deg(p[2]))]
+            for s, p in zip(m.s, m.poses, strict=True)
+        ],
     }
     return out
 
@@ -79,20 +98,28 @@ def run_to_dict(result) -> dict:
         "version": result.version,
         "collided": bool(result.collided),
         "overrides": {
-            "e": _f(o.e), "weights": None if o.weights is None else [_f(w) for w in o.weights],
-            "frame": o.frame, "mover": o.mover, "samples": o.samples,
-            "tolerance": _f(o.tolerance),
+            "e": json_float(o.e),
+            "weights": None if o.weights is None else [json_float(w) for w in o.weights],
+            "frame": o.frame,
+            "mover": o.mover,
+            "samples": o.samples,
+            "tolerance": json_float(o.tolerance),
         },
         "playback": {
-            "duration": _f(sc.playback.duration), "steps": result.steps,
-            "tolerance": _f(sc.playback.tolerance),
-            "gravity": [_f(g) for g in sc.playback.gravity],
+            "duration": json_float(sc.playback.duration),
+            "steps": result.steps,
+            "tolerance": json_float(sc.playback.tolerance),
+            "gravity": [json_float(g) for g in sc.playback.gravity],
         },
         "movers": [mover_to_dict(m) for m in result.movers],
         "obstacles": [o.name for o in sc.obstacles],
         "props": [
-            {"name": p.name, "touched": bool(p.touched), "displacement": _f(p.displacement),
-             "rotation_deg": _f(p.rotation_deg)}
+            {
+                "name": p.name,
+                "touched": bool(p.touched),
+                "displacement": json_float(p.displacement),
+                "rotation_deg": json_float(p.rotation_deg),
+            }
             for p in result.props
         ],
     }
@@ -103,7 +130,8 @@ def to_json(report: dict) -> str:
     return json.dumps(report, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def _num(x, digits=6) -> str:
+def fmt_number(x, digits=6) -> str:
+    """A number for Markdown and text: 6 significant digits, — for None, yes/no."""
     if x is None:
         return "—"
     if isinstance(x, bool):
@@ -116,25 +144,36 @@ def _num(x, digits=6) -> str:
 def _mover_rows(m: dict) -> list[tuple[str, str]]:
     c = m["collision"]
     clr = m["clearance"]
-    w = ", ".join(_num(v, 4) for v in m["motion"]["weights"])
+    w = ", ".join(fmt_number(v, 4) for v in m["motion"]["weights"])
     return [
-        ("body", f"area {_num(m['body']['area'])}, a {_num(m['body']['a'])}, "
-                 f"b {_num(m['body']['b'])}, {m['body']['convex_pieces']} convex piece(s)"),
-        ("e", f"{_num(m['motion']['e'])} ({m['motion']['e_source']})"),
+        (
+            "body",
+            f"area {fmt_number(m['body']['area'])}, a {fmt_number(m['body']['a'])}, "
+            f"b {fmt_number(m['body']['b'])}, {m['body']['convex_pieces']} convex piece(s)",
+        ),
+        ("e", f"{fmt_number(m['motion']['e'])} ({m['motion']['e_source']})"),
         ("weights", w),
         ("frame, degree", f"{m['motion']['frame']}, {m['motion']['degree']}"),
-        ("collided", _num(c["collided"])),
-        ("first contact s", _num(c["first_contact_s"])),
-        ("contact fraction", _num(c["contact_fraction"])),
-        ("max depth", _num(c["max_depth"])),
-        ("clearance", "—" if clr["min"] is None else
-         f"{_num(clr['min'])} at s = {_num(clr['s'])} ({clr['with']})"),
-        ("swept area", "—" if m["swept_area"] is None else
-         f"{_num(m['swept_area'], 8)} ± {_num(m['swept_area_error_bound'], 2)}"),
-        ("swept overlap area", _num(m["swept_overlap_area"])),
-        ("path length", _num(m["path_length"], 8)),
-        ("object-norm length", _num(m["object_norm_length"], 8)),
-        ("deviation from Bézier", _num(m["deviation_from_bezier"])),
+        ("collided", fmt_number(c["collided"])),
+        ("first contact s", fmt_number(c["first_contact_s"])),
+        ("contact fraction", fmt_number(c["contact_fraction"])),
+        ("max depth", fmt_number(c["max_depth"])),
+        (
+            "clearance",
+            "—"
+            if clr["min"] is None
+            else f"{fmt_number(clr['min'])} at s = {fmt_number(clr['s'])} ({clr['with']})",
+        ),
+        (
+            "swept area",
+            "—"
+            if m["swept_area"] is None
+            else f"{fmt_number(m['swept_area'], 8)} ± {fmt_number(m['swept_area_error_bound'], 2)}",
+        ),
+        ("swept overlap area", fmt_number(m["swept_overlap_area"])),
+        ("path length", fmt_number(m["path_length"], 8)),
+        ("object-norm length", fmt_number(m["object_norm_length"], 8)),
+        ("deviation from Bézier", fmt_number(m["deviation_from_bezier"])),
     ]
 
 
@@ -154,17 +193,24 @@ def to_markdown(report: dict) -> str:
             lines += ["Contacts:", ""]
             for c in contacts:
                 lines.append(
-                    f"- with `{c['with']}` ({c['kind']}): s {_num(c['s_start'])} – "
-                    f"{_num(c['s_end'])}, max depth {_num(c['max_depth'])} at s "
-                    f"{_num(c['s_max_depth'])}, point ({_num(c['point'][0])}, "
-                    f"{_num(c['point'][1])})"
+                    f"- with `{c['with']}` ({c['kind']}): s {fmt_number(c['s_start'])} – "
+                    f"{fmt_number(c['s_end'])}, max depth {fmt_number(c['max_depth'])} at s "
+                    f"{fmt_number(c['s_max_depth'])}, point ({fmt_number(c['point'][0])}, "
+                    f"{fmt_number(c['point'][1])})"
                 )
             lines.append("")
     if report["props"]:
-        lines += ["## Props", "", "| prop | touched | displacement | rotation (°) |",
-                  "|---|---|---|---|"]
-        lines += [f"| {p['name']} | {_num(p['touched'])} | {_num(p['displacement'])} | "
-                  f"{_num(p['rotation_deg'])} |" for p in report["props"]]
+        lines += [
+            "## Props",
+            "",
+            "| prop | touched | displacement | rotation (°) |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| {p['name']} | {fmt_number(p['touched'])} | {fmt_number(p['displacement'])} | "
+            f"{fmt_number(p['rotation_deg'])} |"
+            for p in report["props"]
+        ]
         lines.append("")
     return "\n".join(lines)
 
@@ -178,9 +224,13 @@ def to_text(report: dict) -> str:
         width = max(len(k) for k, _ in _mover_rows(m))
         lines += [f"    {k:<{width}}  {v}" for k, v in _mover_rows(m)]
         for c in m["collision"]["contacts"]:
-            lines.append(f"    contact with {c['with']}: s {_num(c['s_start'])}–"
-                         f"{_num(c['s_end'])}, depth {_num(c['max_depth'])}")
+            lines.append(
+                f"    contact with {c['with']}: s {fmt_number(c['s_start'])}–"
+                f"{fmt_number(c['s_end'])}, depth {fmt_number(c['max_depth'])}"
+            )
     for p in report["props"]:
-        lines.append(f"  prop {p['name']}: touched {_num(p['touched'])}, moved "
-                     f"{_num(p['displacement'])}, turned {_num(p['rotation_deg'])}°")
+        lines.append(
+            f"  prop {p['name']}: touched {fmt_number(p['touched'])}, moved "
+            f"{fmt_number(p['displacement'])}, turned {fmt_number(p['rotation_deg'])}°"
+        )
     return "\n".join(lines) + "\n"
