@@ -89,7 +89,8 @@ def test_deviation_from_bezier_is_zero_at_e_one_and_matches_brute_force():
 
 def test_prop_paths_carry_each_crate_to_its_final_pose():
     from conftest import SCENARIOS
-    from shapemotion.pipeline import _prop_start, run_scenario
+    from shapemotion.geometry import outline, polygon_moments
+    from shapemotion.pipeline import run_scenario
     from shapemotion.scenario import load_scenario
 
     sc = load_scenario(SCENARIOS / "crates.toml")
@@ -99,7 +100,9 @@ def test_prop_paths_carry_each_crate_to_its_final_pose():
                                           strict=True):
         assert s[0] == 0.0 and s[-1] == pytest.approx(1.0)
         np.testing.assert_array_equal(transforms[0], [0, 0, 0])
-        start = _prop_start(prop)
+        # playback puts a prop's body at its area centroid with angle 0
+        _, centroid, _ = polygon_moments(outline(prop.shape))
+        start = np.array([centroid[0], centroid[1], 0.0])
         end = compose(transforms[-1], start)
         np.testing.assert_allclose(end, pr.final_pose, atol=1e-9)
         assert pr.touched and pr.displacement > 1.0

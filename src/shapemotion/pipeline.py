@@ -228,27 +228,17 @@ def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
     return best, best_s
 
 
-def _prop_start(prop) -> np.ndarray:
-    """A prop's initial body pose in playback: its centroid, angle 0."""
-    from shapemotion.model import Circle
-
-    if isinstance(prop.shape, Circle):
-        return np.array([prop.shape.center[0], prop.shape.center[1], 0.0])
-    _, centroid, _ = geometry.polygon_moments(geometry.outline(prop.shape))
-    return np.array([centroid[0], centroid[1], 0.0])
-
-
-def _prop_paths(props, prop_s, prop_poses) -> tuple:
+def _prop_paths(prop_s, prop_poses) -> tuple:
     """Per prop, (s, transforms) carrying its initial outline to its outline at s."""
     if not prop_s:
         return ()
-    s = np.concatenate([[0.0], np.asarray(prop_s)])
-    poses = np.asarray(prop_poses, dtype=np.float64)  # (K, P, 3)
+    s = np.asarray(prop_s)
+    poses = np.asarray(prop_poses, dtype=np.float64)  # (K, P, 3), K = 0 the start
     out = []
-    for j, prop in enumerate(props):
-        start = _prop_start(prop)
-        track = np.vstack([start, poses[:, j, :]])
-        out.append((s, compose(track, inverse(start))))
+    for j in range(poses.shape[1]):
+        transforms = compose(poses[:, j, :], inverse(poses[0, j, :]))
+        transforms[0] = 0.0  # the identity, exactly rather than to rounding
+        out.append((s, transforms))
     return tuple(out)
 
 
@@ -328,7 +318,7 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
 
     played = playback.play(tracks, sc.obstacles, sc.props, sc.playback,
                            observer=record if sc.props else None)
-    prop_paths = _prop_paths(sc.props, prop_s, prop_poses)
+    prop_paths = _prop_paths(prop_s, prop_poses)
     bounds = (np.array([geometry.shape_bounds(o.shape)[:4] for o in sc.obstacles])
               if sc.obstacles else np.zeros((0, 4)))
     results = []

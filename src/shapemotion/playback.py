@@ -1394,7 +1394,8 @@ def simulate_props(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] 
     Parameters
     ----------
     observer : callable, optional
-        ``observer(k, s_k, scene)`` after each step k = 1 .. steps.
+        ``observer(k, s_k, scene)`` before the first step (k = 0) and after each
+        step k = 1 .. steps.
 
     Returns
     -------
@@ -1463,6 +1464,8 @@ def _simulate(tracks, checked, obstacles, props, playback, observer, scene=None)
     start = [(b.position.x, b.position.y, b.angle) for b in scene.props]
     bodies = scene.movers
     k_step = 0
+    if observer is not None:
+        observer(0, 0.0, scene)
     for u in range(total):
         h_dt = dt_sub[u]
         for j, body in enumerate(bodies):
@@ -1545,7 +1548,8 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
         ``duration``, ``steps`` and ``gravity`` are used here; its relative
         ``tolerance`` is already in each Track's absolute tolerance.
     observer : callable, optional
-        ``observer(k, s_k, scene)`` after each physics step (only run with props).
+        ``observer(k, s_k, scene)`` at k = 0 and after each physics step (only run
+        with props).
 
     Returns
     -------
