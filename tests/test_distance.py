@@ -108,3 +108,18 @@ def test_bad_axes(a, b, match):
 def test_bad_poses():
     with pytest.raises(ValueError, match=r"p1: expected shape \(N, 3\)"):
         shape_distance([0, 0, 0], [1, 1], 1.0, 1.0)
+
+
+def test_converged_lengths_equal_separate_calls():
+    # One sampling per level for several lengths: each must stop where its own call stops.
+    from shapemotion.casteljau import casteljau
+    from shapemotion.distance import converged_lengths
+
+    ctrl = np.array([[2, 4, 0], [8, 15, -0.5], [20, 10, -1.0]])
+
+    def poses_at(s):
+        return casteljau(ctrl, s, e=0.1)
+
+    fns = [path_length, lambda p: object_norm_length(p, 2.0, 0.2)]
+    joint = converged_lengths(poses_at, fns)
+    assert joint == [converged_length(poses_at, f) for f in fns]

@@ -16,6 +16,7 @@ from shapemotion.poses import as_poses, relative
 
 __all__ = [
     "converged_length",
+    "converged_lengths",
     "object_norm_length",
     "path_length",
     "shape_distance",
@@ -178,12 +179,30 @@ def converged_length(
     value, change, samples : float, float, int
         The finest value, the last change on doubling and the samples used.
     """
+    return converged_lengths(poses_at, [length], start=start, rtol=rtol,
+                             max_samples=max_samples)[0]
+
+
+def converged_lengths(poses_at, lengths, *, start: int = 257, rtol: float = 1e-10,
+                      max_samples: int = 1 << 20) -> list[tuple[float, float, int]]:
+    """:func:`converged_length` for several lengths, sampling the motion once per level.
+
+    Each length stops at its own level, so every result equals a separate
+    :func:`converged_length` call with the same settings.
+    """
     n = max(int(start), 2)
-    prev = length(poses_at(np.linspace(0.0, 1.0, n)))
-    while True:
+    p = poses_at(np.linspace(0.0, 1.0, n))
+    prev = [length(p) for length in lengths]
+    done: list[tuple[float, float, int] | None] = [None] * len(lengths)
+    while any(d is None for d in done):
         n = 2 * n - 1
-        cur = length(poses_at(np.linspace(0.0, 1.0, n)))
-        change = abs(cur - prev)
-        if change <= rtol * max(abs(cur), 1e-300) or n >= max_samples:
-            return cur, change, n
-        prev = cur
+        p = poses_at(np.linspace(0.0, 1.0, n))
+        for i, length in enumerate(lengths):
+            if done[i] is not None:
+                continue
+            cur = length(p)
+            change = abs(cur - prev[i])
+            if change <= rtol * max(abs(cur), 1e-300) or n >= max_samples:
+                done[i] = (cur, change, n)
+            prev[i] = cur
+    return done

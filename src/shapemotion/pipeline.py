@@ -14,7 +14,7 @@ import numpy as np
 from shapemotion import geometry
 from shapemotion._version import __version__
 from shapemotion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
-from shapemotion.distance import converged_length, object_norm_length, path_length
+from shapemotion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.interpolants import check_e
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.poses import compose, inverse
@@ -329,9 +329,10 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
         if measures:
             region = swept.swept_region(p.body.outline, m.poses_at)
             overlap = _overlap(swept, region, sc.obstacles, bounds)
-        plen, _, _ = converged_length(m.poses_at, path_length)
         a, b = p.body.a, p.body.b
-        olen, _, _ = converged_length(m.poses_at, lambda q, a=a, b=b: object_norm_length(q, a, b))
+        (plen, _, _), (olen, _, _) = converged_lengths(
+            m.poses_at, [path_length, lambda q, a=a, b=b: object_norm_length(q, a, b)]
+        )
         dev, dev_s = _deviation_from_bezier(m)
         results.append(MoverResult(
             name=p.name, body=p.body, motion=m, s=s, poses=m.body_poses_at(s), collision=coll,
