@@ -3,7 +3,7 @@
 Run with ``python benchmarks/playback.py``. Two noisy cores: every figure is the
 median of several repeats.
 
-(1) Poses per second of :func:`shapemotion.playback.play` (detection; no props)
+(1) Poses per second of :func:`shapemotion.sim.play` (detection; no props)
     against a plain loop of ``Space.shape_query`` over the same poses, in the
     same space, when nothing is near the path. Target: ratio >= 0.5.
 (2) Time of ``play`` with 10, 100, 1,000 and 10,000 obstacles scattered away
@@ -19,7 +19,7 @@ import numpy as np
 import pymunk
 
 from shapemotion import model
-from shapemotion import playback as pb
+from shapemotion import sim as pb
 from shapemotion.geometry import box_vertices
 
 SQUARE = box_vertices(0.5, 0.5)

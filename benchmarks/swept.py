@@ -24,7 +24,7 @@ import numpy as np
 import shapely
 
 from shapemotion import casteljau, vertices_at
-from shapemotion.swept import swept_region
+from shapemotion.measure import swept_region
 
 PLANK = np.array([[-2.0, -0.2], [2.0, -0.2], [2.0, 0.2], [-2.0, 0.2]])
 N = 1_000

@@ -6,9 +6,9 @@ import shapely
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from shapemotion.casteljau import DenominatorError, casteljau, rational_bezier
-from shapemotion.interpolants import interpolants
-from shapemotion.poses import compose
+from shapemotion.motion.casteljau import DenominatorError, casteljau, rational_bezier
+from shapemotion.motion.interpolants import interpolants
+from shapemotion.motion.poses import compose
 
 DEG = np.pi / 180
 coord = st.floats(-30, 30)

@@ -5,14 +5,14 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shapemotion.distance import (
+from shapemotion.motion.distance import (
     converged_length,
     object_norm_length,
     path_length,
     shape_distance,
     shape_distance_components,
 )
-from shapemotion.poses import vertices_at
+from shapemotion.motion.poses import vertices_at
 
 pose = st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-7, 7))
 axes = st.tuples(st.floats(0.1, 5), st.floats(0.05, 1)).map(lambda t: (t[0], t[0] * t[1]))
@@ -112,8 +112,8 @@ def test_bad_poses():
 
 def test_converged_lengths_equal_separate_calls():
     # One sampling per level for several lengths: each must stop where its own call stops.
-    from shapemotion.casteljau import casteljau
-    from shapemotion.distance import converged_lengths
+    from shapemotion.motion.casteljau import casteljau
+    from shapemotion.motion.distance import converged_lengths
 
     ctrl = np.array([[2, 4, 0], [8, 15, -0.5], [20, 10, -1.0]])
 

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from shapemotion import geometry as g
 from shapemotion.model import LIMITS, Box, Circle, Ellipse, PolygonShape, Segment
-from shapemotion.poses import compose, inverse, transform_points
+from shapemotion.motion.poses import compose, inverse, transform_points
 
 L_SHAPE = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]
 SETTINGS = settings(max_examples=60, deadline=None)

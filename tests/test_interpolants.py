@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shapemotion.interpolants import interpolants
+from shapemotion.motion.interpolants import interpolants
 
 e_st = st.floats(0.01, 1.0)
 theta_st = st.floats(-6.0, 6.0)

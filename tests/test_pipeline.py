@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from shapemotion.casteljau import casteljau
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.model import Box, Mover, Overrides, PolygonShape, Scenario
 from shapemotion.pipeline import _deviation_from_bezier, apply_overrides, body_info, prepare_mover
-from shapemotion.poses import compose
+from shapemotion.motion.poses import compose
 
 DEG = np.pi / 180
 L_SHAPE = PolygonShape(vertices=((0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)))
@@ -113,7 +113,7 @@ def test_prop_paths_carry_each_crate_to_its_final_pose():
 def test_overlap_ignores_only_obstacles_that_cannot_overlap():
     # A plank crossing a row of posts, with a crowd of posts far away: the filtered overlap
     # must equal the overlap with every obstacle.
-    from shapemotion import swept
+    from shapemotion import measure as swept
     from shapemotion.geometry import shape_bounds
     from shapemotion.model import Circle, Obstacle
     from shapemotion.pipeline import _overlap

@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from shapemotion import model
-from shapemotion import playback as pb
+from shapemotion import sim as pb
 from shapemotion.geometry import box_vertices
 
 SQUARE = box_vertices(0.5, 0.5)  # side 0.5, centred: r_max = sqrt(2)/4

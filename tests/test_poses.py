@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shapemotion.poses import as_poses, compose, inverse, relative, vertices_at
+from shapemotion.motion.poses import as_poses, compose, inverse, relative, vertices_at
 
 coord = st.floats(-50, 50)
 angle = st.floats(-10, 10)

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from shapemotion import geometry
-from shapemotion.casteljau import casteljau
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.model import (
     LIMITS,
     Box,
@@ -32,7 +32,7 @@ from shapemotion.model import (
     Study,
     VaryPose,
 )
-from shapemotion.poses import compose, inverse, transform_points
+from shapemotion.motion.poses import compose, inverse, transform_points
 from shapemotion.scenario import (
     DEFAULT_WEIGHT_RANGE,
     ScenarioError,

@@ -1,4 +1,4 @@
-"""Tests of shapemotion.swept against closed forms worked out by hand (in the comments)."""
+"""Tests of shapemotion.measure against closed forms worked out by hand (in the comments)."""
 
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from shapemotion import swept as sw
+from shapemotion import measure as sw
 from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
-from shapemotion.poses import compose, vertices_at
-from shapemotion.swept import (
+from shapemotion.motion.poses import compose, vertices_at
+from shapemotion.measure import (
     ROUND_SEGMENTS,
     SweptRegion,
     obstacle_geometry,

@@ -7,15 +7,15 @@ the public names load their modules on first use.
 from importlib import import_module
 
 from shapemotion._version import __version__
-from shapemotion.casteljau import DenominatorError, casteljau, rational_bezier
-from shapemotion.distance import (
+from shapemotion.motion.casteljau import DenominatorError, casteljau, rational_bezier
+from shapemotion.motion.distance import (
     object_norm_length,
     path_length,
     shape_distance,
     shape_distance_components,
 )
-from shapemotion.interpolants import interpolants
-from shapemotion.poses import compose, inverse, relative, transform_points, vertices_at
+from shapemotion.motion.interpolants import interpolants
+from shapemotion.motion.poses import compose, inverse, relative, transform_points, vertices_at
 
 _LAZY = {
     "inertia_ellipse": "shapemotion.geometry",
@@ -29,8 +29,8 @@ _LAZY = {
     "Scenario": "shapemotion.model",
     "run_scenario": "shapemotion.pipeline",
     "RunResult": "shapemotion.pipeline",
-    "swept_region": "shapemotion.swept",
-    "SweptRegion": "shapemotion.swept",
+    "swept_region": "shapemotion.measure",
+    "SweptRegion": "shapemotion.measure",
 }
 
 __all__ = [

@@ -71,7 +71,7 @@ def parse_weight_sets(text: str, what: str = "--weights") -> tuple[tuple[float, 
 
 def cmd_motion(args) -> int:
     """Print sampled poses of a shape-dependent motion (no body, no scene)."""
-    from shapemotion.casteljau import casteljau
+    from shapemotion.motion.casteljau import casteljau
 
     ctrl = parse_poses(args.poses)
     weights = _floats(args.weights, "--weights") if args.weights is not None else None

@@ -13,11 +13,11 @@ import numpy as np
 
 from shapemotion import geometry
 from shapemotion._version import __version__
-from shapemotion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
-from shapemotion.distance import converged_lengths, object_norm_length, path_length
-from shapemotion.interpolants import check_e
+from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
+from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
+from shapemotion.motion.interpolants import check_e
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
-from shapemotion.poses import compose, inverse
+from shapemotion.motion.poses import compose, inverse
 
 __all__ = [
     "BodyInfo",
@@ -301,7 +301,8 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
 
 
 def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunResult:
-    from shapemotion import playback, swept
+    from shapemotion import measure as swept
+    from shapemotion import sim as playback
 
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,

@@ -21,7 +21,7 @@ import shapely
 
 from shapemotion._validate import number
 from shapemotion.model import LIMITS, Box, Circle, Ellipse, PolygonShape, Segment
-from shapemotion.poses import as_points
+from shapemotion.motion.poses import as_points
 
 __all__ = [
     "InertiaEllipse",

@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion import geometry
-from shapemotion.casteljau import DenominatorError, casteljau
-from shapemotion.interpolants import check_e
+from shapemotion.motion.casteljau import DenominatorError, casteljau
+from shapemotion.motion.interpolants import check_e
 from shapemotion.model import (
     FRAMES,
     LIMITS,
@@ -49,7 +49,7 @@ from shapemotion.model import (
     Study,
     VaryPose,
 )
-from shapemotion.poses import compose
+from shapemotion.motion.poses import compose
 
 __all__ = [
     "BODY_TYPES",

@@ -153,7 +153,7 @@ def _check_size(size, lo: int = 16, hi: int = 8192) -> tuple[int, int]:
 
 def _place(outline: np.ndarray, poses: np.ndarray) -> np.ndarray:
     """World vertices (K, M, 2) of a principal-frame outline at poses (K, 3)."""
-    from shapemotion.poses import vertices_at
+    from shapemotion.motion.poses import vertices_at
 
     return vertices_at(np.atleast_2d(poses), outline)
 
@@ -249,7 +249,7 @@ def _final_transform(geom: np.ndarray, prop_result) -> np.ndarray:
     starts at ``(cx, cy, 0)``; the identity when it is unknown.
     """
     from shapemotion import geometry
-    from shapemotion.poses import compose
+    from shapemotion.motion.poses import compose
 
     final = getattr(prop_result, "final_pose", None)
     if final is None:
@@ -259,7 +259,7 @@ def _final_transform(geom: np.ndarray, prop_result) -> np.ndarray:
 
 
 def _transform_points(tr: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    from shapemotion.poses import transform_points
+    from shapemotion.motion.poses import transform_points
 
     return transform_points(np.atleast_2d(tr), pts)
 
@@ -858,7 +858,7 @@ def paper_figures(scenarios_dir) -> dict[str, bytes]:
     """
     from matplotlib.patches import Polygon
 
-    from shapemotion.casteljau import casteljau, rational_bezier
+    from shapemotion.motion.casteljau import casteljau, rational_bezier
 
     two, three = _paper_controls(scenarios_dir)
     s = np.linspace(0.0, 1.0, 401)
@@ -1107,7 +1107,7 @@ def _named_mover(run, name):
 
 
 def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
-    from shapemotion.poses import vertices_at
+    from shapemotion.motion.poses import vertices_at
 
     if mr.swept is not None:
         _draw_geom(ax, mr.swept.geometry, facecolor=colour, edgecolor=colour, alpha=0.22,
@@ -1153,7 +1153,7 @@ def optimize_png(*, baseline, best, mover: str, history, objective: str, clearan
     bytes
         A PNG.
     """
-    from shapemotion.swept import obstacle_geometry
+    from shapemotion.measure import obstacle_geometry
 
     fig = _figure(size, dpi)
     ax, bx = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.15, 1.0]})

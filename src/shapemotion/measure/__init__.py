@@ -69,7 +69,7 @@ from shapely.geometry.base import BaseGeometry
 from shapemotion._validate import number
 from shapemotion.geometry import outline, validate_polygon
 from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
-from shapemotion.poses import as_poses, vertices_at
+from shapemotion.motion.poses import as_poses, vertices_at
 
 __all__ = [
     "ROUND_SEGMENTS",

@@ -11,8 +11,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from shapemotion.interpolants import sin2_half
-from shapemotion.poses import as_poses, relative
+from shapemotion.motion.interpolants import sin2_half
+from shapemotion.motion.poses import as_poses, relative
 
 __all__ = [
     "converged_length",

@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion._version import __version__
-from shapemotion.casteljau import DenominatorError
+from shapemotion.motion.casteljau import DenominatorError
 from shapemotion.model import Optimize, Scenario, VaryPose
 from shapemotion.report import fmt_number, json_float
 from shapemotion.scenario import DEFAULT_WEIGHT_RANGE, MAX_BUDGET, OBJECTIVES

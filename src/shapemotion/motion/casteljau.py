@@ -12,9 +12,9 @@ from math import comb
 
 import numpy as np
 
-from shapemotion.interpolants import check_e, check_s
+from shapemotion.motion.interpolants import check_e, check_s
 from shapemotion.model import FRAMES
-from shapemotion.poses import as_poses, compose, relative
+from shapemotion.motion.poses import as_poses, compose, relative
 
 __all__ = ["DenominatorError", "casteljau", "check_weights", "rational_bezier"]
 

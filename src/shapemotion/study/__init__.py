@@ -43,8 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion._version import __version__
-from shapemotion.casteljau import check_weights
-from shapemotion.interpolants import check_e
+from shapemotion.motion.casteljau import check_weights
+from shapemotion.motion.interpolants import check_e
 from shapemotion.model import FRAMES, Overrides, Scenario
 
 __all__ = [
@@ -304,7 +304,7 @@ def _path(row: dict, xy) -> dict:
 def evaluate_point(scenario: Scenario, point: GridPoint) -> PointResult:
     """Rows and centroid paths of one grid point; never raises for a bad combination.
 
-    A ``ValueError`` (:class:`~shapemotion.casteljau.DenominatorError` among
+    A ``ValueError`` (:class:`~shapemotion.motion.casteljau.DenominatorError` among
     them) gives a row per mover of the point with the message in ``error``
     and empty numbers, and no path. Other exceptions propagate.
     """
@@ -377,12 +377,12 @@ def _preload() -> None:
     import pymunk  # noqa: F401
     import shapely  # noqa: F401
 
-    from shapemotion import playback, report, swept  # noqa: F401
+    from shapemotion import measure, report, sim  # noqa: F401
     from shapemotion.pipeline import run_scenario  # noqa: F401
 
 
-_PRELOAD = ("pymunk", "shapely", "shapemotion.pipeline", "shapemotion.playback",
-            "shapemotion.swept", "shapemotion.report", "shapemotion.study")
+_PRELOAD = ("pymunk", "shapely", "shapemotion.pipeline", "shapemotion.sim",
+            "shapemotion.measure", "shapemotion.report", "shapemotion.study")
 
 
 def _mp_context():
