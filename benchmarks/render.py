@@ -24,8 +24,8 @@ import time
 import numpy as np
 
 from shapemotion.model import Box, Circle, Mover, Obstacle, Playback, Scenario
-from shapemotion.pipeline import run_scenario
 from shapemotion.motion.poses import vertices_at
+from shapemotion.pipeline import run_scenario
 from shapemotion.render import render_gif
 
 DEG = math.pi / 180.0

@@ -32,3 +32,24 @@ def paper_two():
 def paper_three():
     """Section 5, Eq. (34): the middle pose (8, 15, −30°) added."""
     return np.array([[2.0, 4.0, 0.0], [8.0, 15.0, -30 * DEG], [20.0, 10.0, -60 * DEG]])
+
+
+@pytest.fixture
+def set_limit(monkeypatch):
+    """Lower one of ``model.LIMITS`` for a test (the mapping itself is read-only).
+
+    Every module that imported the mapping sees the new one.
+    """
+    import sys
+    from types import MappingProxyType
+
+    from shapemotion import model
+
+    def set_(key, value):
+        old = model.LIMITS
+        new = MappingProxyType({**old, key: value})
+        for mod in list(sys.modules.values()):
+            if getattr(mod, "LIMITS", None) is old:
+                monkeypatch.setattr(mod, "LIMITS", new)
+
+    return set_

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from shapemotion.motion.casteljau import casteljau
 from shapemotion.model import Box, Mover, Overrides, PolygonShape, Scenario
-from shapemotion.pipeline import _deviation_from_bezier, apply_overrides, body_info, prepare_mover
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.poses import compose
+from shapemotion.pipeline import _deviation_from_bezier, apply_overrides, body_info, prepare_mover
 
 DEG = np.pi / 180
 L_SHAPE = PolygonShape(vertices=((0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)))

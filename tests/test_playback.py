@@ -247,8 +247,8 @@ def test_too_many_obstacles_refused_before_building():
         pb.play([square("sq", (0, 0, 0), (1, 0, 0))], obs)
 
 
-def test_limits_on_pieces_and_samples(monkeypatch):
-    monkeypatch.setitem(model.LIMITS, "convex_pieces", 3)
+def test_limits_on_pieces_and_samples(set_limit):
+    set_limit("convex_pieces", 3)
     obs = [obstacle(f"o{k}", model.Box((0.1, 0.1), center=(k, 5.0))) for k in range(4)]
     with pytest.raises(ValueError, match=r"static convex pieces; the limit is 3"):
         pb.play([square("sq", (0, 0, 0), (1, 0, 0))], obs)

@@ -17,9 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from shapemotion import geometry
-from shapemotion.motion.casteljau import casteljau
 from shapemotion.model import (
-    LIMITS,
     Box,
     Circle,
     Ellipse,
@@ -32,6 +30,7 @@ from shapemotion.model import (
     Study,
     VaryPose,
 )
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.poses import compose, inverse, transform_points
 from shapemotion.scenario import (
     DEFAULT_WEIGHT_RANGE,
@@ -452,8 +451,8 @@ def test_either_winding_is_accepted():
         ]}, "obstacles[1]"),
     ],
 )
-def test_resource_limits(monkeypatch, limit, value, data, field):
-    monkeypatch.setitem(LIMITS, limit, value)
+def test_resource_limits(set_limit, limit, value, data, field):
+    set_limit(limit, value)
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(data)
     assert info.value.field == field

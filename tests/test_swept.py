@@ -14,8 +14,6 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from shapemotion import measure as sw
-from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
-from shapemotion.motion.poses import compose, vertices_at
 from shapemotion.measure import (
     ROUND_SEGMENTS,
     SweptRegion,
@@ -24,6 +22,8 @@ from shapemotion.measure import (
     swept_overlap_area,
     swept_region,
 )
+from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
+from shapemotion.motion.poses import compose, vertices_at
 
 L_SHAPE = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]  # area 3, notch [1,2]x[1,2]
 

@@ -7,15 +7,21 @@ the public names load their modules on first use.
 from importlib import import_module
 
 from shapemotion._version import __version__
-from shapemotion.motion.casteljau import DenominatorError, casteljau, rational_bezier
-from shapemotion.motion.distance import (
+from shapemotion.errors import DenominatorError, ScenarioError, ShapemotionError
+from shapemotion.motion import (
+    casteljau,
+    compose,
+    interpolants,
+    inverse,
     object_norm_length,
     path_length,
+    rational_bezier,
+    relative,
     shape_distance,
     shape_distance_components,
+    transform_points,
+    vertices_at,
 )
-from shapemotion.motion.interpolants import interpolants
-from shapemotion.motion.poses import compose, inverse, relative, transform_points, vertices_at
 
 _LAZY = {
     "inertia_ellipse": "shapemotion.geometry",
@@ -24,7 +30,6 @@ _LAZY = {
     "load_scenario": "shapemotion.scenario",
     "scenario_from_dict": "shapemotion.scenario",
     "scenario_to_toml": "shapemotion.scenario",
-    "ScenarioError": "shapemotion.scenario",
     "Overrides": "shapemotion.model",
     "Scenario": "shapemotion.model",
     "run_scenario": "shapemotion.pipeline",
@@ -35,6 +40,8 @@ _LAZY = {
 
 __all__ = [
     "DenominatorError",
+    "ScenarioError",
+    "ShapemotionError",
     "__version__",
     "casteljau",
     "compose",

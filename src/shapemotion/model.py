@@ -8,13 +8,19 @@ the model is immutable and hashable.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 
 import numpy as np
 
 __all__ = [
+    "BODY_TYPES",
+    "DEFAULTS",
     "FRAMES",
     "LIMITS",
     "MIN_TOLERANCE",
+    "OBJECTIVES",
+    "OBSTACLE_TYPES",
+    "PROP_TYPES",
     "Box",
     "Circle",
     "Ellipse",
@@ -34,14 +40,18 @@ __all__ = [
 
 FRAMES = ("start", "world")
 
-#: Smallest relative collision tolerance: below it the refinement needs more queries
-#: than a run can afford (and doubles run out of digits on large scenes).
-MIN_TOLERANCE = 1e-9
+#: Scenario-file names of the shape types, per role (the model class in parentheses):
+#: box (Box), polygon (PolygonShape), ellipse (Ellipse), circle (Circle), segment (Segment).
+BODY_TYPES = ("box", "polygon", "ellipse")
+OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse")
+PROP_TYPES = ("box", "polygon", "ellipse", "circle")
+OBJECTIVES = ("swept_area", "object_norm_length", "path_length", "swept_overlap_area")
 
-#: Resource limits, enforced when a scenario is loaded and again by playback.
-#: pymunk has been reported to crash with tens of thousands of static shapes
-#: (pymunk issue #168), so obstacle and piece counts are capped well below that.
-LIMITS = {
+#: Resource and domain limits: the one place they are set. The loader, the library's
+#: public functions and the CLI all read them from here. pymunk has been reported to
+#: crash with tens of thousands of static shapes (pymunk issue #168), so obstacle and
+#: piece counts are capped well below that.
+LIMITS = MappingProxyType({
     "samples": 100_000,  # per mover
     "vertices": 10_000,  # per polygon
     "control_poses": 64,  # per mover (degree <= 63)
@@ -51,7 +61,48 @@ LIMITS = {
     "convex_pieces": 30_000,  # all static pieces in one space
     "steps": 1_000_000,
     "segments": 4_096,  # ellipse polygon segments
-}
+    "abs_value": 1e9,  # magnitude of any coordinate, length or weight
+    "abs_angle_deg": 1e6,  # magnitude of any angle, in degrees
+    "weight_ratio": 1e4,  # largest / smallest weight of one motion
+    "min_tolerance": 1e-9,  # relative collision tolerance, lower end
+    "file_bytes": 64 * 1024 * 1024,
+    "name_chars": 100,
+    "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
+    "budget": 1_000_000,  # optimiser evaluations
+    "frames": 5_000,  # GIF frames
+    "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
+    "pixels": 4_096,  # each side of a rendered image
+    "dpi": (10, 1_200),
+})
+
+#: Defaults and domain constants, in model units (angles in radians).
+DEFAULTS = MappingProxyType({
+    "samples": 101,
+    "frame": "start",
+    "segments": 64,  # polygon segments of an ellipse body or obstacle
+    "prop_mass": 1.0,
+    "prop_friction": 0.6,
+    "prop_elasticity": 0.0,
+    "duration": 4.0,
+    "tolerance": 1e-3,
+    "gravity": (0.0, 0.0),
+    "objective": "swept_area",
+    "clearance": 0.0,
+    "budget": 200,
+    "seed": 0,
+    "weight_range": (0.1, 10.0),  # optimiser range of a free weight
+    #: s values at which a motion's denominators are checked before a run (at least;
+    #: more where the mover has more samples). The CLI's `motion` command uses the same.
+    "denominator_samples": 1001,
+    "gif_frames": 120,
+    "gif_fps": 30,
+    "gif_size": (600, 600),
+    "png_size": (900, 700),
+    "dpi": 100,
+})
+
+#: Smallest relative collision tolerance (kept as a name: imported widely).
+MIN_TOLERANCE = LIMITS["min_tolerance"]
 
 Point = tuple[float, float]
 
@@ -81,7 +132,7 @@ class Ellipse:
 
     a: float
     b: float
-    segments: int = 64
+    segments: int = DEFAULTS["segments"]
     center: Point = (0.0, 0.0)
     angle: float = 0.0
 
@@ -117,8 +168,8 @@ class Mover:
     poses: tuple[tuple[float, float, float], ...]
     weights: tuple[float, ...]
     e: float | None = None
-    frame: str = "start"
-    samples: int = 101
+    frame: str = DEFAULTS["frame"]
+    samples: int = DEFAULTS["samples"]
 
     @property
     def poses_array(self) -> np.ndarray:
@@ -141,9 +192,9 @@ class Prop:
 
     name: str
     shape: Box | PolygonShape | Ellipse | Circle
-    mass: float = 1.0
-    friction: float = 0.6
-    elasticity: float = 0.0
+    mass: float = DEFAULTS["prop_mass"]
+    friction: float = DEFAULTS["prop_friction"]
+    elasticity: float = DEFAULTS["prop_elasticity"]
 
 
 @dataclass(frozen=True)
@@ -155,10 +206,10 @@ class Playback:
     are never missed.
     """
 
-    duration: float = 4.0
+    duration: float = DEFAULTS["duration"]
     steps: int | None = None  # physics steps; None: max(samples - 1, 200)
-    tolerance: float = 1e-3
-    gravity: Point = (0.0, 0.0)
+    tolerance: float = DEFAULTS["tolerance"]
+    gravity: Point = DEFAULTS["gravity"]
 
 
 @dataclass(frozen=True)
@@ -189,10 +240,10 @@ class Optimize:
     weights: tuple[float, float] | None = None  # range for every free weight
     e: tuple[float, float] | None = None
     poses: tuple[VaryPose, ...] = ()
-    objective: str = "swept_area"
-    clearance: float = 0.0
-    budget: int = 200
-    seed: int = 0
+    objective: str = DEFAULTS["objective"]
+    clearance: float = DEFAULTS["clearance"]
+    budget: int = DEFAULTS["budget"]
+    seed: int = DEFAULTS["seed"]
 
 
 @dataclass(frozen=True)

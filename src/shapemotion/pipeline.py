@@ -13,10 +13,10 @@ import numpy as np
 
 from shapemotion import geometry
 from shapemotion._version import __version__
+from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.motion.interpolants import check_e
-from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.motion.poses import compose, inverse
 
 __all__ = [
@@ -267,7 +267,7 @@ def _motion_error(sc: Scenario, exc: DenominatorError):
             prepare_mover(m).motion.poses_at(np.array([exc.s]))
         except DenominatorError:
             return ScenarioError(sc.source or "<scenario>", f"movers[{i}].weights",
-                                 str(exc).removeprefix("weights: "))
+                                 exc.message)
     return exc
 
 

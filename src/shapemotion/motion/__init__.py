@@ -1,7 +1,8 @@
 """Motions: poses, the interpolants of Eq. (25), the object-norm distance and the
 weighted de Casteljau recursion. Pure numpy: no pymunk, no matplotlib, no I/O."""
 
-from shapemotion.motion.casteljau import DenominatorError, casteljau, rational_bezier
+from shapemotion.errors import DenominatorError
+from shapemotion.motion.casteljau import casteljau, rational_bezier
 from shapemotion.motion.distance import (
     object_norm_length,
     path_length,

@@ -12,8 +12,9 @@ from math import comb
 
 import numpy as np
 
+from shapemotion.errors import DenominatorError
+from shapemotion.model import FRAMES, LIMITS
 from shapemotion.motion.interpolants import check_e, check_s
-from shapemotion.model import FRAMES
 from shapemotion.motion.poses import as_poses, compose, relative
 
 __all__ = ["DenominatorError", "casteljau", "check_weights", "rational_bezier"]
@@ -25,44 +26,9 @@ W_MIN_REL = 1e-9
 #: Largest supported ratio of the largest to the smallest weight. Beyond it the motion
 #: crowds into one control pose faster than adaptive sampling resolves (swept areas
 #: then miss their 1e-4 accuracy), and the vanishing test above loses its meaning.
-MAX_WEIGHT_RATIO = 1e4
+MAX_WEIGHT_RATIO = LIMITS["weight_ratio"]
 
 _CHUNK = 1 << 14  # s values per block: keeps the per-level arrays in cache
-
-
-class DenominatorError(ValueError):
-    """A rational denominator (running weight) reached zero or below.
-
-    Attributes
-    ----------
-    component : str
-        ``"x"``, ``"y"`` or ``"theta"``.
-    level : int
-        de Casteljau level ``r`` (1-based) whose denominator vanished.
-    pair : tuple of int
-        Indices ``(i, i + 1)`` of the level ``r − 1`` poses being blended; at
-        level 1 these are control poses.
-    s : float
-        The motion parameter where it happened.
-    weight : float
-        The running weight found there.
-    """
-
-    def __init__(self, component: str, level: int, pair: tuple[int, int], s: float, weight: float):
-        self.component, self.level, self.pair, self.s, self.weight = (
-            component, level, pair, s, weight,
-        )
-        where = (
-            f"control poses {pair[0]} and {pair[1]}"
-            if level == 1
-            else f"level-{level - 1} poses {pair[0]} and {pair[1]}"
-        )
-        super().__init__(
-            f"weights: the rational denominator of the {component} component vanishes "
-            f"(W = {weight:.3g}) when blending {where} at level {level}, s = {s:.6g}; "
-            f"f_y exceeds 1 for large turns and small e, so unequal weights can make W "
-            f"cross zero: bring the weights closer together, raise e or split the turn"
-        )
 
 
 def check_weights(weights, count: int, name: str = "weights") -> np.ndarray:

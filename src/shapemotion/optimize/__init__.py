@@ -41,8 +41,8 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion._version import __version__
+from shapemotion.model import DEFAULTS, Optimize, Scenario, VaryPose
 from shapemotion.motion.casteljau import DenominatorError
-from shapemotion.model import Optimize, Scenario, VaryPose
 from shapemotion.report import fmt_number, json_float
 from shapemotion.scenario import DEFAULT_WEIGHT_RANGE, MAX_BUDGET, OBJECTIVES
 
@@ -63,7 +63,7 @@ __all__ = [
 SWEPT_OBJECTIVES = ("swept_area", "swept_overlap_area")
 #: The denominators are checked on at least this many evenly spaced s, as the
 #: scenario loader does, so that ``best.toml`` always loads.
-DENOMINATOR_SAMPLES = 1001
+DENOMINATOR_SAMPLES = DEFAULTS["denominator_samples"]
 #: Length objectives converge to this relative change (``distance.converged_length``
 #: uses 1e-10); a smaller difference between baseline and best is not an improvement.
 LENGTH_RTOL = 1e-9
@@ -487,7 +487,7 @@ def evaluate(problem: Problem, x=None) -> Outcome:
                            "the motion is not finite everywhere", denominator=True)
         result = run_scenario(sc, measures=problem.objective in SWEPT_OBJECTIVES)
     except DenominatorError as exc:
-        return Outcome(None, False, None, None, 0.0, str(exc).removeprefix("weights: "),
+        return Outcome(None, False, None, None, 0.0, exc.message,
                        denominator=True)
     except Exception as exc:  # an optimiser must not lose its history to one bad candidate
         if x is None:

@@ -29,12 +29,16 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion import geometry
-from shapemotion.motion.casteljau import DenominatorError, casteljau
-from shapemotion.motion.interpolants import check_e
+from shapemotion.errors import DenominatorError, ScenarioError
 from shapemotion.model import (
+    BODY_TYPES,
+    DEFAULTS,
     FRAMES,
     LIMITS,
     MIN_TOLERANCE,
+    OBJECTIVES,
+    OBSTACLE_TYPES,
+    PROP_TYPES,
     Box,
     Circle,
     Ellipse,
@@ -49,6 +53,8 @@ from shapemotion.model import (
     Study,
     VaryPose,
 )
+from shapemotion.motion.casteljau import casteljau
+from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import compose
 
 __all__ = [
@@ -64,25 +70,14 @@ __all__ = [
     "scenario_to_toml",
 ]
 
-BODY_TYPES = ("box", "polygon", "ellipse")
-OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse")
-PROP_TYPES = ("box", "polygon", "ellipse", "circle")
-OBJECTIVES = ("swept_area", "object_norm_length", "path_length", "swept_overlap_area")
 #: ``[optimize.vary] weights = true`` means this range for every weight but the first.
-DEFAULT_WEIGHT_RANGE = (0.1, 10.0)
-
-#: Every number in a file must be finite and at most this in magnitude.
-MAX_ABS = 1e9
-#: Scenario files larger than this are refused before parsing.
-MAX_FILE_BYTES = 64 * 1024 * 1024
-#: Longest name of a scenario, mover, obstacle or prop, in characters.
-MAX_NAME = 100
-#: The rational denominators are checked on at least this many evenly spaced s.
-DENOMINATOR_SAMPLES = 1001
-#: Largest number of motions a ``[study]`` grid may describe (len e × weights × frames).
-MAX_STUDY = 256
-#: Largest ``[optimize] budget``.
-MAX_BUDGET = 1_000_000
+DEFAULT_WEIGHT_RANGE = DEFAULTS["weight_range"]
+MAX_ABS = LIMITS["abs_value"]
+MAX_FILE_BYTES = LIMITS["file_bytes"]
+MAX_NAME = LIMITS["name_chars"]
+DENOMINATOR_SAMPLES = DEFAULTS["denominator_samples"]
+MAX_STUDY = LIMITS["study_points"]
+MAX_BUDGET = LIMITS["budget"]
 
 _SHAPE_KEYS = {
     "box": ("size", "center", "angle"),
@@ -107,37 +102,6 @@ _OPTIMIZE_KEYS = ("mover", "objective", "clearance", "budget", "seed", "vary")
 _VARY_POSE_KEYS = ("x", "y", "theta")
 _VARY_POSE_RE = re.compile(r"poses\[(0|[1-9][0-9]{0,5})\]")
 _BARE_KEY_RE = re.compile(r"[A-Za-z0-9_-]+")
-
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be loaded (or, found while running, a motion it cannot make).
-
-    A ValueError, so that code handling bad input in general catches it too.
-
-    Attributes
-    ----------
-    file : str
-        The file (or the ``source`` given to :func:`scenario_from_dict`).
-    field : str or None
-        Where in the file, e.g. ``movers[0].body.size[1]``; None for problems
-        with the file as a whole (missing, not UTF-8, not TOML).
-    message : str
-        What is wrong, with the offending value.
-
-    ``str(exc)`` is ``"{file}: {field}: {message}"``, without the field when
-    there is none.
-    """
-
-    def __init__(self, file, field: str | None, message: str):
-        self.file = str(file)
-        self.field = field
-        self.message = message
-        super().__init__(self.file, field, message)
-
-    def __str__(self) -> str:
-        if self.field:
-            return f"{self.file}: {self.field}: {self.message}"
-        return f"{self.file}: {self.message}"
 
 
 class _Bad(Exception):
@@ -239,7 +203,7 @@ def scenario_from_dict(data, source: str = "<dict>") -> Scenario:
     >>> scenario_from_dict({"movers": [{**plank, "weights": [1, -1]}]}, source="x.toml")
     Traceback (most recent call last):
     ...
-    shapemotion.scenario.ScenarioError: x.toml: movers[0].weights[1]: must be > 0, got -1
+    shapemotion.errors.ScenarioError: x.toml: movers[0].weights[1]: must be > 0, got -1
     """
     src = str(source)
     synthetic = src.startswith("<") and src.endswith(">")
@@ -658,7 +622,7 @@ def _motion_problem(principal, e, weights, frame, samples) -> str | None:
     try:
         out = casteljau(principal, s, e=e, weights=weights, frame=frame)
     except DenominatorError as exc:
-        return str(exc).removeprefix("weights: ")
+        return exc.message
     except ValueError as exc:
         return f"cannot evaluate the motion: {exc}"
     if not np.all(np.isfinite(out)):

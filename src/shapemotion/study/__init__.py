@@ -43,9 +43,9 @@ from pathlib import Path
 import numpy as np
 
 from shapemotion._version import __version__
+from shapemotion.model import FRAMES, Overrides, Scenario
 from shapemotion.motion.casteljau import check_weights
 from shapemotion.motion.interpolants import check_e
-from shapemotion.model import FRAMES, Overrides, Scenario
 
 __all__ = [
     "COLUMNS",
