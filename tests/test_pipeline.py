@@ -62,13 +62,13 @@ def test_e_source_and_overrides():
 
 @pytest.mark.parametrize(
     "ov, match",
-    [(Overrides(mover="zz"), "--mover: no mover named 'zz'"),
-     (Overrides(weights=(1, 1)), "--weights: mover 'm' has 3 control poses, got 2"),
-     (Overrides(weights=(1, -1, 1)), r"--weights\[1\]: must be > 0"),
+    [(Overrides(mover="zz"), "overrides.mover: no mover named 'zz'"),
+     (Overrides(weights=(1, 1)), "overrides.weights: mover 'm' has 3 control poses, got 2"),
+     (Overrides(weights=(1, -1, 1)), r"overrides.weights\[1\]: must be > 0"),
      (Overrides(e=2.0), "axes are swapped"),
-     (Overrides(samples=1), "--samples: must be in"),
-     (Overrides(tolerance=0.0), "--tolerance"),
-     (Overrides(tolerance=1e-12), r"--tolerance: must be in \[1e-09, 1\)")],
+     (Overrides(samples=1), "overrides.samples: must be in"),
+     (Overrides(tolerance=0.0), "overrides.tolerance"),
+     (Overrides(tolerance=1e-12), r"overrides.tolerance: must be in \[1e-09, 1\)")],
 )
 def test_bad_overrides(ov, match):
     with pytest.raises(ValueError, match=match):

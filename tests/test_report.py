@@ -82,7 +82,8 @@ def test_run_writes_reports_and_exit_codes(tmp_path, capsys):
     [
         (["--e", "1.5"], "--e: must be in (0, 1]"),
         (["--weights", "1,1"], "--weights: mover 'plank' has 3 control poses, got 2"),
-        (["--mover", "nobody"], "--mover: no mover named 'nobody'"),
+        (["--mover", "nobody", "--e", "0.5"], "--mover: no mover named 'nobody'"),
+        (["--mover", "plank"], "--mover: selects the mover that --e, --weights or --frame change"),
         (["--samples", "1"], "--samples: must be in [2,"),
         (["--tolerance", "-1"], "--tolerance"),
     ],

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from shapemotion.errors import InputError
+
 __all__ = ["number"]
 
 
@@ -15,12 +17,12 @@ def number(value, name: str, *, positive: bool = False, hi: float = math.inf) ->
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be a number, got {value!r}") from exc
+        raise InputError(f"{name}: must be a number, got {value!r}") from exc
     if not math.isfinite(x):
         need = "a finite number > 0" if positive else "finite"
-        raise ValueError(f"{name}: must be {need}, got {value!r}")
+        raise InputError(f"{name}: must be {need}, got {value!r}")
     if positive and not x > 0:
-        raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+        raise InputError(f"{name}: must be a finite number > 0, got {value!r}")
     if x > hi:
-        raise ValueError(f"{name}: must be <= {hi:g}, got {value!r}")
+        raise InputError(f"{name}: must be <= {hi:g}, got {value!r}")
     return x

@@ -7,6 +7,7 @@
         ├── ScenarioError                   a scenario file or dict that cannot be used
         ├── DenominatorError                a motion whose rational denominator vanishes
         ├── LimitError                      a size beyond what shapemotion supports
+        ├── OutputError                     an output path that cannot be written
         └── UsageError                      a bad command-line value
 
 Anything else that escapes is a bug in shapemotion: the CLI reports it as an internal
@@ -20,6 +21,7 @@ __all__ = [
     "DenominatorError",
     "InputError",
     "LimitError",
+    "OutputError",
     "ScenarioError",
     "ShapemotionError",
     "UsageError",
@@ -39,6 +41,11 @@ class InputError(ShapemotionError, ValueError):
 
 class LimitError(InputError):
     """A size (samples, obstacles, vertices, pixels, ...) beyond a supported limit."""
+
+
+class OutputError(InputError):
+    """An output the caller named cannot be written (a directory in its place, no
+    permission, a full disk). Nothing of the output set was published."""
 
 
 class UsageError(InputError):

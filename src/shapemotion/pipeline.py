@@ -13,6 +13,7 @@ import numpy as np
 
 from shapemotion import geometry
 from shapemotion._version import __version__
+from shapemotion.errors import InputError, ScenarioError
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
@@ -76,7 +77,7 @@ class MotionSpec:
 
     control: np.ndarray  # (n+1, 3) principal-frame control poses, radians
     e: float
-    e_source: str  # "body" | "override"
+    e_source: str  # "body" (from the shape) | "file" (the scenario) | "override"
     weights: tuple[float, ...]
     frame: str
     samples: int
@@ -112,27 +113,29 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
 
     Raises
     ------
-    ValueError
-        Naming the option: an unknown ``--mover``, a weight count that does not
-        match a mover's poses, or a value out of range.
+    InputError
+        Naming the field of ``overrides``: an unknown ``mover``, a weight count that
+        does not match a mover's poses, or a value out of range.
     """
     if overrides is None:
         return scenario
     o = overrides
     if o.mover is not None and o.mover not in {m.name for m in scenario.movers}:
         names = ", ".join(m.name for m in scenario.movers)
-        raise ValueError(f"--mover: no mover named {o.mover!r} (movers: {names})")
+        raise InputError(f"overrides.mover: no mover named {o.mover!r} (movers: {names})")
     if o.e is not None:
-        check_e(o.e, "--e")
+        check_e(o.e, "overrides.e")
     if o.frame is not None and o.frame not in FRAMES:
-        raise ValueError(f"--frame: must be one of {', '.join(FRAMES)}, got {o.frame!r}")
+        raise InputError(f"overrides.frame: must be one of {', '.join(FRAMES)}, "
+                         f"got {o.frame!r}")
     if o.samples is not None and not 2 <= o.samples <= LIMITS["samples"]:
-        raise ValueError(f"--samples: must be in [2, {LIMITS['samples']}], got {o.samples}")
+        raise InputError(f"overrides.samples: must be in [2, {LIMITS['samples']}], "
+                         f"got {o.samples}")
     if o.tolerance is not None and not (
         np.isfinite(o.tolerance) and MIN_TOLERANCE <= o.tolerance < 1
     ):
-        raise ValueError(f"--tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative to the "
-                         f"mover's size), got {o.tolerance}")
+        raise InputError(f"overrides.tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative "
+                         f"to the mover's size), got {o.tolerance}")
     movers = []
     for m in scenario.movers:
         changes = {}
@@ -145,11 +148,11 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
                 changes["frame"] = o.frame
             if o.weights is not None:
                 if len(o.weights) != len(m.poses):
-                    raise ValueError(
-                        f"--weights: mover {m.name!r} has {len(m.poses)} control poses, "
+                    raise InputError(
+                        f"overrides.weights: mover {m.name!r} has {len(m.poses)} control poses, "
                         f"got {len(o.weights)} weights"
                     )
-                check_weights(o.weights, len(m.poses), "--weights")
+                check_weights(o.weights, len(m.poses), "overrides.weights")
                 changes["weights"] = tuple(float(w) for w in o.weights)
         movers.append(replace(m, **changes))
     playback = scenario.playback
@@ -158,11 +161,16 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
     return replace(scenario, movers=tuple(movers), playback=playback)
 
 
-def prepare_mover(mover: Mover) -> PreparedMover:
-    """Resolve a mover's body and motion (principal control poses, e, weights)."""
+def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:
+    """Resolve a mover's body and motion (principal control poses, e, weights).
+
+    ``e_source`` says where a set ``mover.e`` came from: ``"file"`` (the default) or
+    ``"override"``; an unset e is the body's own, ``"body"``.
+    """
     body = body_info(mover.body)
     control = compose(mover.poses_array, np.asarray(body.offset))
-    e, source = (body.e, "body") if mover.e is None else (float(mover.e), "override")
+    e, source = ((body.e, "body") if mover.e is None
+                 else (float(mover.e), e_source or "file"))
     motion = MotionSpec(control=control, e=e, e_source=source, weights=tuple(mover.weights),
                         frame=mover.frame, samples=int(mover.samples), offset=body.offset)
     return PreparedMover(name=mover.name, body=body, motion=motion)
@@ -259,8 +267,6 @@ def _overlap(swept, region, obstacles, bounds) -> float:
 
 
 def _motion_error(sc: Scenario, exc: DenominatorError):
-    from shapemotion.scenario import ScenarioError
-
     # the failing motion is the one that raises at that s
     for i, m in enumerate(sc.movers):
         try:
@@ -292,7 +298,9 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     """
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
-    prepared = [prepare_mover(m) for m in sc.movers]
+    overridden = overrides.e is not None
+    prepared = [prepare_mover(m, "override" if overridden and overrides.mover in (None, m.name)
+                              else None) for m in sc.movers]
     try:
         return _run(sc, overrides, prepared, measures)
     except DenominatorError as exc:

@@ -1,0 +1,238 @@
+"""The subcommands: each takes the parsed arguments and returns an exit code."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+from shapemotion.cli.common import (
+    EXIT_BAD_INPUT,
+    EXIT_COLLISION,
+    EXIT_OK,
+    floats,
+    gif_bytes,
+    known,
+    one_line,
+    option_names,
+    overrides_from,
+    parse_poses,
+    parse_weight_sets,
+    png_bytes,
+    refuse_unused_render_options,
+    render_options,
+    type_name,
+)
+from shapemotion.errors import InputError, UsageError
+from shapemotion.model import DEFAULTS, LIMITS
+
+
+def cmd_motion(args) -> int:
+    """Print sampled poses of a shape-dependent motion (no body, no scene)."""
+    from shapemotion.motion.casteljau import casteljau
+
+    ctrl = parse_poses(args.poses)
+    weights = floats(args.weights, "--weights") if args.weights is not None else None
+    if weights is not None and len(weights) != len(ctrl):
+        raise UsageError(f"--weights: expected {len(ctrl)} weights (one per pose), "
+                         f"got {len(weights)}")
+    limit = LIMITS["samples"]
+    if not 2 <= args.samples <= limit:
+        raise UsageError(f"--samples: must be in [2, {limit}], got {args.samples}")
+    # i / (n - 1) is exact where linspace's i * step is not (0.30000000000000004)
+    s = np.arange(args.samples) / (args.samples - 1)
+    # a denominator that vanishes between the printed samples is still a pole
+    check = max(args.samples, DEFAULTS["denominator_samples"])
+    try:
+        casteljau(ctrl, np.arange(check) / (check - 1), e=args.e, weights=weights,
+                  frame=args.frame)
+        poses = casteljau(ctrl, s, e=args.e, weights=weights, frame=args.frame)
+    except InputError as exc:
+        raise UsageError(option_names(str(exc))) from None
+    if not np.all(np.isfinite(poses)):  # the library refuses such input; never print it
+        raise UsageError("--poses: the motion is not finite for these poses")
+    deg = np.rad2deg(poses[:, 2])
+    if args.format == "json":
+        rows = [{"s": known(si), "x": known(p[0]), "y": known(p[1]),
+                 "theta_deg": known(d)} for si, p, d in zip(s, poses, deg, strict=True)]
+        print(json.dumps({"e": args.e, "frame": args.frame,
+                          "weights": list(weights) if weights else [1.0] * len(ctrl),
+                          "poses": rows}, indent=2, allow_nan=False))
+    else:
+        print("s,x,y,theta_deg")
+        for si, p, d in zip(s, poses, deg, strict=True):
+            print(f"{si:.10g},{p[0]:.10g},{p[1]:.10g},{d:.10g}")
+    return EXIT_OK
+
+
+def cmd_check(args) -> int:
+    """Validate scenario files and summarise their bodies, poses and obstacles."""
+    from shapemotion.pipeline import prepare_mover
+    from shapemotion.scenario import ScenarioError, load_scenario
+
+    failed = 0
+    for path in args.files:
+        try:
+            sc = load_scenario(path)
+        except ScenarioError as exc:
+            print(f"error: {one_line(exc)}", file=sys.stderr)
+            failed += 1
+            continue
+        print(f"{path}: ok — {sc.name}")
+        if sc.description:
+            print(f"  {sc.description}")
+        for m in sc.movers:
+            p = prepare_mover(m)
+            b = p.body
+            e = f"{p.motion.e:.6g} ({p.motion.e_source})"
+            print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
+                  f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
+                  f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
+            ox, oy, oa = b.offset
+            print(f"    principal frame in the body frame: centroid ({ox:.6g}, {oy:.6g}), "
+                  f"major axis at {np.rad2deg(oa):.6g}°")
+            poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
+            print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
+        for o in sc.obstacles:
+            print(f"  obstacle {o.name}: {type_name(o.shape)}")
+        for p in sc.props:
+            print(f"  prop {p.name}: {type_name(p.shape)}, mass {p.mass:g}")
+    return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def cmd_run(args) -> int:
+    """Play a scenario back: collisions, swept area, clearance; reports to --out."""
+    from shapemotion import report
+    from shapemotion._io import check_out_dir, write_outputs
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out, "--out") if args.out else None
+    if (args.gif or args.png) and out is None:
+        raise UsageError("--gif/--png: need --out DIR to write into")
+    refuse_unused_render_options(args)
+    render_options(args)
+    result = run_scenario(sc, overrides_from(args))
+    rep = report.run_to_dict(result)
+    files = {}
+    if out is not None:
+        files = {out / "report.json": report.to_json(rep),
+                 out / "report.md": report.to_markdown(rep)}
+    if out is not None and (args.gif or args.png):
+        opts = render_options(args)
+        if args.gif:
+            files[out / "animation.gif"] = gif_bytes(result, opts)
+        if args.png:
+            files[out / "figure.png"] = png_bytes(result, opts)
+    if out is not None:
+        write_outputs(files)
+    fmt = args.format or ("none" if out is not None else "text")
+    if fmt == "json":
+        sys.stdout.write(report.to_json(rep))
+    elif fmt == "text":
+        sys.stdout.write(report.to_text(rep))
+    if files:
+        print(f"wrote {', '.join(str(f) for f in files)}", file=sys.stderr)
+    if args.fail_on_collision and result.collided:
+        return EXIT_COLLISION
+    return EXIT_OK
+
+
+def cmd_render(args) -> int:
+    """Render a scenario's motion off-screen to a GIF animation or a PNG figure."""
+    from shapemotion._io import atomic_write, check_out_file
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.scenario import load_scenario
+
+    suffix = args.output.lower().rsplit(".", 1)[-1] if "." in args.output else ""
+    if suffix not in ("gif", "png"):
+        raise UsageError(f"-o: the file must end in .gif or .png, got {args.output!r}")
+    if suffix == "png" and (args.frames is not None or args.fps != DEFAULTS["gif_fps"]):
+        raise UsageError("--frames/--fps: only used for a GIF; -o names a PNG")
+    opts = render_options(args)
+    check_out_file(args.output, "-o")
+    sc = load_scenario(args.scenario)
+    result = run_scenario(sc, overrides_from(args))
+    data = gif_bytes(result, opts) if suffix == "gif" else png_bytes(result, opts)
+    atomic_write(args.output, data)
+    print(f"wrote {args.output}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_figures(args) -> int:
+    """Regenerate the paper's Figures 4-7 from the shipped paper scenarios."""
+    from pathlib import Path
+
+    from shapemotion import render
+    from shapemotion._io import check_out_dir, write_outputs
+
+    out = check_out_dir(args.out, "--out")
+    if args.scenarios is None:
+        from importlib.resources import files
+
+        scen = Path(str(files("shapemotion") / "paper"))
+    else:
+        scen = Path(args.scenarios)
+        if not scen.is_dir():
+            raise UsageError(f"--scenarios: {scen} is not a directory")
+    figs = render.paper_figures(scen)
+    write_outputs({out / name: data for name, data in figs.items()})
+    print(f"wrote {len(figs)} figures to {out}: {', '.join(sorted(figs))}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    """Run every combination of e and weights; rank them in collision-avoidance terms."""
+    from shapemotion import study
+    from shapemotion._io import check_out_dir
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out, "--out")
+    # an empty value is refused, not taken as "not given"
+    e = floats(args.e, "--e") if args.e is not None else None
+    weights = parse_weight_sets(args.weights) if args.weights is not None else None
+    if weights == ():
+        raise UsageError(f"--weights: expected weight sets like '1,1,1;1,0.25,1', "
+                         f"got {args.weights!r}")
+    frames = None
+    if args.frame is not None:
+        frames = tuple(f.strip() for f in args.frame.split(","))
+        if "" in frames:
+            raise UsageError(f"--frame: expected start, world or both as start,world, "
+                             f"got {args.frame!r}")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: must be >= 1, got {args.workers}")
+    res = study.compare(sc, out=out, e=e, weights=weights, frames=frames, mover=args.mover,
+                        workers=args.workers, dask=args.dask, resume=args.resume)
+    failed = sum(1 for r in res.rows if r.get("error"))
+    note = " (interrupted: finished rows kept)" if res.interrupted else ""
+    print(f"wrote {out}/compare.csv, .json, .md, .png: {len(res.rows)} rows, {failed} failed"
+          f"{note}", file=sys.stderr)
+    return 130 if res.interrupted else EXIT_OK
+
+
+def cmd_optimize(args) -> int:
+    """Search weights, e and free control poses for the least objective that clears all."""
+    from shapemotion import optimize
+    from shapemotion._io import check_out_dir
+    from shapemotion.scenario import load_scenario
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: must be >= 1, got {args.workers}")
+    sc = load_scenario(args.scenario)
+    out = check_out_dir(args.out, "--out")
+    problem = optimize.problem_from(sc, vary=args.vary, objective=args.objective,
+                                    clearance=args.clearance, budget=args.budget,
+                                    seed=args.seed, mover=args.mover)
+    res = optimize.optimize(sc, out=out, problem=problem, workers=args.workers or 1,
+                            dask=args.dask, gif=args.gif)
+    print(optimize.summary_line(res), file=sys.stderr)
+    if res.interrupted:
+        return 130
+    # Nothing feasible: every candidate collided or broke the margin.
+    return EXIT_COLLISION if res.best is None else EXIT_OK
+
+
