@@ -20,7 +20,7 @@ from shapemotion.cli.common import (
     option_names,
 )
 from shapemotion.cli.parser import build_parser
-from shapemotion.errors import InputError
+from shapemotion.errors import InputError, UsageError
 
 __all__ = ["build_parser", "main"]
 
@@ -30,7 +30,11 @@ def main(argv=None) -> int:
     debug = "--debug" in argv
     try:
         parser = build_parser()
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # name the command: `shapemotion run: unrecognized arguments: b.toml`
+            prog = f"shapemotion {args.command}" if getattr(args, "command", None) else \
+                "shapemotion"
+            raise UsageError(f"{prog}: unrecognized arguments: {' '.join(extra)}")
         if not getattr(args, "func", None):
             parser.print_usage(sys.stderr)
             print("error: shapemotion: a command is required (see shapemotion --help)",

@@ -134,18 +134,24 @@ def parse_size(text: str) -> tuple[int, int]:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise UsageError(f"--size: expected WIDTHxHEIGHT in pixels, got {text!r}") from None
-    if not (16 <= w <= 4096 and 16 <= h <= 4096):
-        raise UsageError(f"--size: each side must be in [16, 4096] pixels, got {text!r}")
+    hi = LIMITS["pixels"]
+    if not (16 <= w <= hi and 16 <= h <= hi):
+        raise UsageError(f"--size: each side must be in [16, {hi}] pixels, got {text!r}")
     return w, h
 
 
+def _in_range(value: int, lo: int, hi: int, option: str, why: str = "") -> None:
+    if not lo <= value <= hi:
+        raise UsageError(f"{option}: must be in [{lo}, {hi}]{why}, got {value}")
+
+
 def render_options(args) -> dict:
-    if args.frames is not None and not 2 <= args.frames <= 5000:
-        raise UsageError(f"--frames: must be in [2, 5000], got {args.frames}")
-    if not 1 <= args.fps <= 100:
-        raise UsageError(f"--fps: must be in [1, 100], got {args.fps}")
-    if not 10 <= args.dpi <= 1200:
-        raise UsageError(f"--dpi: must be in [10, 1200], got {args.dpi}")
+    """The render options, checked against the library's limits."""
+    if args.frames is not None:
+        _in_range(args.frames, 2, LIMITS["frames"], "--frames")
+    _in_range(args.fps, 1, LIMITS["fps"], "--fps",
+              " (a GIF stores delays in whole hundredths of a second; faster plays slower)")
+    _in_range(args.dpi, *LIMITS["dpi"], "--dpi")
     return {"size": parse_size(args.size) if args.size else None, "dpi": args.dpi,
             "fps": args.fps, "frames": args.frames}
 

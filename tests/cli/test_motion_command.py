@@ -69,3 +69,14 @@ def test_motion_finds_a_pole_between_printed_samples(capsys):
 def test_motion_weight_lists_are_checked(weights, capsys):
     assert main(["motion", "--poses", "0,0,0;1,1,1", "--e", "0.5", "--weights", weights]) == 2
     assert capsys.readouterr().err.startswith("error: --weights")
+
+
+def test_motion_json_prints_numbers_at_their_precision(capsys):
+    # 11 samples: s = 0.3 exactly (linspace gives 0.30000000000000004), and the end
+    # angle -60° (not -59.99999999999999 from the radian round trip).
+    assert main(["motion", "--poses", "2,4,0;20,10,-60", "--e", "0.1", "--format",
+                 "json"]) == 0
+    poses = json.loads(capsys.readouterr().out)["poses"]
+    assert [p["s"] for p in poses] == [i / 10 for i in range(11)]
+    assert poses[3]["s"] == 0.3 and poses[-1]["theta_deg"] == -60.0
+    assert poses[-1]["x"] == 20.0 and poses[-1]["y"] == 10.0
