@@ -53,11 +53,26 @@ def test_body_poses_round_trip_through_the_principal_frame():
 def test_e_source_and_overrides():
     sc = Scenario(name="t", movers=(_mover(), _mover(name="n", e=0.5)))
     p = [prepare_mover(m) for m in sc.movers]
-    assert (p[0].motion.e_source, p[1].motion.e_source) == ("body", "override")
+    assert (p[0].motion.e_source, p[1].motion.e_source) == ("body", "file")
     assert p[0].motion.e == pytest.approx(0.1)
     new = apply_overrides(sc, Overrides(e=0.3, mover="n", weights=(1, 5, 1)))
     assert new.movers[0] == sc.movers[0]
     assert (new.movers[1].e, new.movers[1].weights) == (0.3, (1.0, 5.0, 1.0))
+
+
+def test_e_source_says_where_e_came_from_in_a_run():
+    # m: e from its box shape; n: e = 0.5 written in the scenario; an override of n's e
+    # (and only n's) makes it "override" while m keeps "body".
+    from shapemotion.pipeline import run_scenario
+
+    sc = Scenario(name="t", movers=(_mover(), _mover(name="n", e=0.5)))
+    sources = [m.motion.e_source for m in run_scenario(sc, measures=False).movers]
+    assert sources == ["body", "file"]
+    run = run_scenario(sc, Overrides(e=0.3, mover="n"), measures=False)
+    assert [(m.motion.e_source, m.motion.e) for m in run.movers] == [
+        ("body", pytest.approx(0.1)), ("override", 0.3)]
+    run = run_scenario(sc, Overrides(e=0.7), measures=False)
+    assert [m.motion.e_source for m in run.movers] == ["override", "override"]
 
 
 @pytest.mark.parametrize(

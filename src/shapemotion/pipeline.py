@@ -8,6 +8,7 @@ in one place only.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,10 @@ from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weig
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import compose, inverse
+
+if TYPE_CHECKING:  # the records' types; the modules load when a run needs them
+    from shapemotion.measure import SweptRegion
+    from shapemotion.sim import MoverCollision, PropResult
 
 __all__ = [
     "BodyInfo",
@@ -178,13 +183,20 @@ def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:
 
 @dataclass(frozen=True, eq=False)
 class MoverResult:
+    """Everything one run found for one mover.
+
+    ``swept`` and ``swept_overlap_area`` are None when the run was made with
+    ``measures=False``. Lengths are in scenario units; ``deviation_s`` is the s of the
+    largest centroid distance to the e = 1 Bézier.
+    """
+
     name: str
     body: BodyInfo
     motion: MotionSpec
     s: np.ndarray  # (samples,)
-    poses: np.ndarray  # (samples, 3) body-frame poses
-    collision: object  # playback.MoverCollision
-    swept: object | None  # swept.SweptRegion
+    poses: np.ndarray  # (samples, 3) body-frame poses, radians
+    collision: MoverCollision
+    swept: SweptRegion | None
     swept_overlap_area: float | None
     path_length: float
     object_norm_length: float
@@ -192,16 +204,21 @@ class MoverResult:
     deviation_s: float
 
 
+PropPath = tuple[np.ndarray, np.ndarray]
+
+
 @dataclass(frozen=True, eq=False)
 class RunResult:
+    """One run of a scenario: the scenario as run (overrides applied) and its results."""
+
     scenario: Scenario
     overrides: Overrides
     movers: tuple[MoverResult, ...]
-    props: tuple  # playback.PropResult
+    props: tuple[PropResult, ...]
     steps: int
     #: per prop, ``(s (K,), transforms (K, 3))``: rigid transforms that carry the
     #: prop's initial world outline to its outline at each s (for rendering).
-    prop_paths: tuple = ()
+    prop_paths: tuple[PropPath, ...] = ()
     version: str = __version__
 
     @property
@@ -210,30 +227,26 @@ class RunResult:
 
 
 def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
-    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s."""
-    s = np.linspace(0.0, 1.0, 2049)
+    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s.
+
+    A 2049-point grid finds the peak's cell pair; scipy's bounded scalar search
+    refines it there (the gap is smooth, so the peak of the cell pair is its maximum).
+    """
+    from scipy.optimize import minimize_scalar
 
     def gap(sv):
+        sv = np.atleast_1d(sv)
         return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
 
+    s = np.linspace(0.0, 1.0, 2049)
     g = gap(s)
     k = int(np.argmax(g))
-    lo, hi = s[max(k - 1, 0)], s[min(k + 1, s.size - 1)]
-    # Golden-section on the bracketing pair of grid cells.
-    phi = (np.sqrt(5.0) - 1.0) / 2.0
-    best_s, best = float(s[k]), float(g[k])
-    a, b = lo, hi
-    for _ in range(40):
-        c1, c2 = b - phi * (b - a), a + phi * (b - a)
-        g1, g2 = gap(np.array([c1, c2]))
-        if g1 > g2:
-            b = c2
-        else:
-            a = c1
-        for cs, gv in ((c1, g1), (c2, g2)):
-            if gv > best:
-                best, best_s = float(gv), float(cs)
-    return best, best_s
+    lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
+    found = minimize_scalar(lambda x: -gap(x)[0], bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-12})
+    if -found.fun > g[k]:
+        return float(-found.fun), float(found.x)
+    return float(g[k]), float(s[k])
 
 
 def _prop_paths(prop_s, prop_poses) -> tuple:
