@@ -130,21 +130,36 @@ def to_json(report: dict) -> str:
     return json.dumps(report, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def fmt_number(x, digits=6) -> str:
-    """A number for Markdown and text: 6 significant digits, — for None, yes/no."""
+#: Below this fraction of its scale a computed value is rounding noise, and prints as 0.
+NOISE = 1e-12
+
+
+def fmt_number(x, digits=6, *, scale=None) -> str:
+    """A number for Markdown and text: 6 significant digits, — for None, yes/no.
+
+    With ``scale`` (the size of the quantities it was computed from, such as the body's
+    size), a magnitude below ``NOISE × scale`` is rounding noise and prints as ``0``:
+    a centroid at -7.5e-17 or a deviation of 9.9e-16 is known only to be zero.
+
+    >>> fmt_number(9.93014e-16, scale=4.0), fmt_number(1.65941234), fmt_number(None)
+    ('0', '1.65941', '—')
+    """
     if x is None:
         return "—"
     if isinstance(x, bool):
         return "yes" if x else "no"
     if isinstance(x, int):
         return str(x)
+    if scale is not None and abs(x) < NOISE * abs(scale):
+        return "0"
     return f"{x:.{digits}g}"
 
 
 def _mover_rows(m: dict) -> list[tuple[str, str]]:
     c = m["collision"]
     clr = m["clearance"]
-    w = ", ".join(fmt_number(v, 4) for v in m["motion"]["weights"])
+    w = ", ".join(fmt_number(v) for v in m["motion"]["weights"])
+    size = m["body"]["size"]
     return [
         (
             "body",
@@ -157,12 +172,13 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
         ("collided", fmt_number(c["collided"])),
         ("first contact s", fmt_number(c["first_contact_s"])),
         ("contact fraction", fmt_number(c["contact_fraction"])),
-        ("max depth", fmt_number(c["max_depth"])),
+        ("max depth", fmt_number(c["max_depth"], scale=size)),
         (
             "clearance",
             "—"
             if clr["min"] is None
-            else f"{fmt_number(clr['min'])} at s = {fmt_number(clr['s'])} ({clr['with']})",
+            else f"{fmt_number(clr['min'], scale=size)} at s = {fmt_number(clr['s'])} "
+            f"({clr['with']})",
         ),
         (
             "swept area",
@@ -173,7 +189,7 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
         ("swept overlap area", fmt_number(m["swept_overlap_area"])),
         ("path length", fmt_number(m["path_length"], 8)),
         ("object-norm length", fmt_number(m["object_norm_length"], 8)),
-        ("deviation from Bézier", fmt_number(m["deviation_from_bezier"])),
+        ("deviation from Bézier", fmt_number(m["deviation_from_bezier"], scale=size)),
     ]
 
 

@@ -26,6 +26,7 @@ from shapemotion.cli.common import (
 )
 from shapemotion.errors import InputError, UsageError
 from shapemotion.model import DEFAULTS, LIMITS
+from shapemotion.report import fmt_number
 
 
 def cmd_motion(args) -> int:
@@ -90,8 +91,9 @@ def cmd_check(args) -> int:
                   f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
                   f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
             ox, oy, oa = b.offset
-            print(f"    principal frame in the body frame: centroid ({ox:.6g}, {oy:.6g}), "
-                  f"major axis at {np.rad2deg(oa):.6g}°")
+            print(f"    principal frame in the body frame: centroid "
+                  f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "
+                  f"major axis at {fmt_number(np.rad2deg(oa), scale=360)}°")
             poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
             print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
         for o in sc.obstacles:
