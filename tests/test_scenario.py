@@ -32,10 +32,11 @@ from shapemotion.model import (
 )
 from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.poses import compose, inverse, transform_points
+from shapemotion.scenario.write import _degrees
 from shapemotion.scenario import (
     DEFAULT_WEIGHT_RANGE,
     ScenarioError,
-    _degrees,
+
     load_scenario,
     scenario_from_dict,
     scenario_to_toml,
@@ -466,10 +467,8 @@ def test_study_grid_limit():
         scenario_from_dict(data)
 
 
-def test_huge_file_is_refused(tmp_path, monkeypatch):
-    import shapemotion.scenario as mod
-
-    monkeypatch.setattr(mod, "MAX_FILE_BYTES", 100)
+def test_huge_file_is_refused(tmp_path, set_limit):
+    set_limit("file_bytes", 100)
     path = tmp_path / "big.toml"
     path.write_text("# " + "x" * 200 + "\n")
     with pytest.raises(ScenarioError, match="larger than the limit of 100 bytes"):
@@ -482,8 +481,10 @@ def test_huge_file_is_refused(tmp_path, monkeypatch):
 def test_written_text_is_readable_toml():
     sc = scenario_from_dict(one_mover(e=0.1) | {"description": 'say "hi"\\\n\tbye\x01'})
     text = scenario_to_toml(sc)
-    assert 'description = "say \\"hi\\"\\\\\\n\\tbye\\u0001"' in text
-    assert "poses = [[2.0, 4.0, 0.0], [8.0, 15.0, -30.0], [20.0, 10.0, -60.0]]" in text
+    # tomli-w escapes quotes, backslashes, newlines and control characters (a tab may stay)
+    assert 'description = "say \\"hi\\"\\\\\\n\tbye\\u0001"' in text
+    assert tomllib.loads(text)["movers"][0]["poses"] == [[2.0, 4.0, 0.0], [8.0, 15.0, -30.0],
+                                                          [20.0, 10.0, -60.0]]
     assert scenario_from_dict(tomllib.loads(text)) == sc
 
 

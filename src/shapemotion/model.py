@@ -68,6 +68,7 @@ LIMITS = MappingProxyType({
     "file_bytes": 64 * 1024 * 1024,
     "name_chars": 100,
     "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
+    "study_values": 64,  # values of one [study] key (e values, weight lists)
     "budget": 1_000_000,  # optimiser evaluations
     "frames": 5_000,  # GIF frames
     "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
