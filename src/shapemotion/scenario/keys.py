@@ -84,6 +84,11 @@ class Key:
         return s
 
 
+def _short(x: float) -> str:
+    """``1e-9`` rather than Python's ``1e-09``."""
+    return f"{x:g}".replace("e-0", "e-").replace("e+0", "e+")
+
+
 def _plain(value):
     return list(value) if isinstance(value, tuple) else value
 
@@ -214,7 +219,7 @@ PLAYBACK = (
     Key("tolerance", number(LIMITS["min_tolerance"], 1) | {
         "exclusiveMaximum": 1, "description": "relative to the mover's size"},
         "number", f"contacts deeper than tolerance × size are never missed; at least "
-        f"{LIMITS['min_tolerance']:g} and < 1 (size = twice the largest vertex distance from the "
+        f"{_short(LIMITS['min_tolerance'])} and < 1 (size = twice the largest vertex distance from the "
         f"centroid)", "relative to the mover's size", default=DEFAULTS["tolerance"]),
     Key("gravity", POINT, "`[gx, gy]`", "gravity on the props (0: seen from above)",
         "length / s²", default=DEFAULTS["gravity"]),
@@ -241,12 +246,12 @@ VARY_POSE = (
 )
 
 VARY = (
-    Key("weights", {"oneOf": [{"type": "boolean"}, RANGE],
+    Key("weights", {"oneOf": [{"type": "boolean"}, array(POSITIVE, 2, 2)],
                     "description": "true: [0.1, 10]; a range for every weight but the first"},
         "`[lo, hi]` with 0 < lo < hi, or `true` (= "
         f"`{json.dumps(list(DEFAULTS['weight_range']))}`), or `false`",
         "range for every weight but the first, which is held at 1"),
-    Key("e", RANGE, "`[lo, hi]` with 0 < lo < hi ≤ 1", "range for e"),
+    Key("e", array(E, 2, 2), "`[lo, hi]` with 0 < lo < hi ≤ 1", "range for e"),
     Key('"poses[i]"', {"$ref": "#/$defs/vary_pose"}, "inline table with any of `x`, `y`, `theta`",
         "ranges for control pose i (quoted key), which must exist (0 ≤ i < number of poses)"),
 )

@@ -48,7 +48,8 @@ def _defs() -> dict:
         "point": pair | {"description": "[x, y]"},
         "range": pair | {"description": "[lo, hi], lo < hi"},
         "angle_range": keys.array(keys.ANGLE, 2, 2, description="[lo, hi] in degrees, lo < hi"),
-        "name": {"type": "string", "minLength": 1, "maxLength": LIMITS["name_chars"]},
+        "name": {"type": "string", "minLength": 1, "maxLength": LIMITS["name_chars"],
+                 "pattern": r"\S", "description": "not blank, no control characters"},
         "pose": {"type": "array", "prefixItems": [n, n, keys.ANGLE], "items": False,
                  "minItems": 3, "maxItems": 3,
                  "description": "[x, y, theta]: the body frame's origin and angle (degrees)"},
@@ -110,7 +111,8 @@ def keys_table(name: str) -> str:
     """The Markdown key table of one table of the file format (``keys.TABLES[name]``)."""
     rows = ["| key | type | default | unit | meaning |", "|---|---|---|---|---|"]
     for k in keys.TABLES[name]:
-        rows.append(f"| `{k.name}` | {k.kind} | {k.docs_default()} | {k.unit} | {k.doc} |")
+        cells = (f"`{k.name}`", k.kind, k.docs_default(), k.unit, k.doc)
+        rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows) + "\n"
 
 

@@ -1,21 +1,24 @@
-"""Scenario files: the shipped scenarios, the invalid corpus, round trips and fuzzing."""
+"""Loading scenario files: the shipped files, the invalid corpus, every check, fuzzing."""
 
 from __future__ import annotations
 
 import copy
-import json
 import math
 import tomllib
-from dataclasses import replace
-from pathlib import Path
 
-import jsonschema
-import numpy as np
 import pytest
-import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from scenario.common import (
+    INVALID,
+    PLANK,
+    ROOT,
+    SCENARIOS,
+    expected_fragment,
+    load_text,
+    one_mover,
+)
 from shapemotion import geometry
 from shapemotion.model import (
     Box,
@@ -25,53 +28,17 @@ from shapemotion.model import (
     Optimize,
     Playback,
     PolygonShape,
-    Scenario,
     Segment,
     Study,
     VaryPose,
 )
-from shapemotion.motion.casteljau import casteljau
-from shapemotion.motion.poses import compose, inverse, transform_points
-from shapemotion.scenario.write import _degrees
 from shapemotion.scenario import (
     DEFAULT_WEIGHT_RANGE,
     ScenarioError,
-
     load_scenario,
     scenario_from_dict,
     scenario_to_toml,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
-SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
-INVALID = sorted((ROOT / "tests" / "data" / "invalid").glob("*.toml"))
-SCHEMA = json.loads((ROOT / "docs" / "scenario.schema.json").read_text(encoding="utf-8"))
-VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
-
-PLANK = {
-    "name": "plank",
-    "body": {"type": "box", "size": [4.0, 0.4]},
-    "poses": [[2, 4, 0], [8, 15, -30], [20, 10, -60]],
-}
-
-
-def one_mover(**changes) -> dict:
-    return {"movers": [{**copy.deepcopy(PLANK), **changes}]}
-
-
-def load_text(tmp_path, text: str, name: str = "s.toml") -> Scenario:
-    path = tmp_path / name
-    path.write_text(text, encoding="utf-8")
-    return load_scenario(path)
-
-
-def expected_fragment(path: Path) -> str:
-    first = path.read_bytes().split(b"\n", 1)[0].decode("ascii")
-    assert first.startswith("# expect: "), f"{path.name}: first line must be '# expect: ...'"
-    return first.removeprefix("# expect: ")
-
-
-# --------------------------------------------------------------------------- shipped files
 
 
 def test_the_shipped_scenarios_are_there():
@@ -83,34 +50,12 @@ def test_the_shipped_scenarios_are_there():
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
-def test_shipped_scenario_loads(path):
+def test_shipped_scenarioloads(path):
     sc = load_scenario(path)
     assert sc.name == path.stem
     assert sc.source == str(path)
     assert sc.description and "\n" not in sc.description
     assert sc.movers
-
-
-@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
-def test_shipped_scenario_matches_the_schema(path):
-    with path.open("rb") as fh:
-        data = tomllib.load(fh)
-    VALIDATOR.validate(data)
-
-
-def test_the_schema_is_a_valid_draft_2020_12_schema():
-    jsonschema.Draft202012Validator.check_schema(SCHEMA)
-    assert SCHEMA["$schema"] == "https://json-schema.org/draft/2020-12/schema"
-
-
-@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
-def test_shipped_scenario_round_trips(path, tmp_path):
-    sc = load_scenario(path)
-    text = scenario_to_toml(sc)
-    again = load_text(tmp_path, text, path.name)
-    assert again == replace(sc, source=again.source)
-    assert scenario_to_toml(again) == text
-    VALIDATOR.validate(tomllib.loads(text))
 
 
 # --------------------------------------------------------------------------- the corpus
@@ -380,35 +325,6 @@ def test_nan_and_inf_literals_in_a_file(tmp_path):
             load_text(tmp_path, bad)
 
 
-def test_denominator_error_names_the_pair():
-    data = one_mover(poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.25], e=0.1)
-    with pytest.raises(ScenarioError) as info:
-        scenario_from_dict(data)
-    assert info.value.field == "movers[0].weights"
-    assert "control poses 0 and 1" in info.value.message
-    # Equal weights never make the denominator vanish; neither do nearby ones here.
-    scenario_from_dict(one_mover(poses=[[0, 0, 0], [10, 0, 150]], e=0.1))
-    scenario_from_dict(one_mover(poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.8], e=0.1))
-
-
-def test_denominator_check_takes_e_from_the_body():
-    # f_y exceeds 1 only for e < 1: the plank (e = 0.1) fails, a square (e = 1) never does,
-    # and a square body told e = 0.1 fails again (e is an override).
-    poses, weights = [[0, 0, 0], [10, 0, 150]], [1, 0.25]
-    square = {"type": "box", "size": [1, 1], "center": [0.3, -0.2], "angle": 10}
-    assert not _loads(one_mover(poses=poses, weights=weights))
-    assert _loads(one_mover(body=square, poses=poses, weights=weights))
-    assert not _loads(one_mover(body=square, poses=poses, weights=weights, e=0.1))
-
-
-def _loads(data) -> bool:
-    try:
-        scenario_from_dict(data)
-    except ScenarioError:
-        return False
-    return True
-
-
 def test_duplicate_names_across_kinds():
     data = one_mover() | {"props": [{"name": "plank", "type": "box", "size": [1, 1]}]}
     with pytest.raises(ScenarioError, match=r"props\[0\]\.name: duplicate name 'plank' "
@@ -473,158 +389,6 @@ def test_huge_file_is_refused(tmp_path, set_limit):
     path.write_text("# " + "x" * 200 + "\n")
     with pytest.raises(ScenarioError, match="larger than the limit of 100 bytes"):
         load_scenario(path)
-
-
-# --------------------------------------------------------------------------- writing
-
-
-def test_written_text_is_readable_toml():
-    sc = scenario_from_dict(one_mover(e=0.1) | {"description": 'say "hi"\\\n\tbye\x01'})
-    text = scenario_to_toml(sc)
-    # tomli-w escapes quotes, backslashes, newlines and control characters (a tab may stay)
-    assert 'description = "say \\"hi\\"\\\\\\n\tbye\\u0001"' in text
-    assert tomllib.loads(text)["movers"][0]["poses"] == [[2.0, 4.0, 0.0], [8.0, 15.0, -30.0],
-                                                          [20.0, 10.0, -60.0]]
-    assert scenario_from_dict(tomllib.loads(text)) == sc
-
-
-def test_degrees_round_trip_exactly_for_file_values():
-    for d in (-60, -30, 0.1, 1 / 3, 12.345, 359.9, -1e-7, 123456.789, 2.5e8):
-        rad = math.radians(d)
-        back = _degrees(rad)
-        assert math.radians(back) == rad
-        assert back == d or len(repr(back)) <= len(repr(float(d)))
-
-
-@given(st.floats(-1e3, 1e3, allow_nan=False))
-def test_degrees_never_off_by_more_than_an_ulp(rad):
-    back = math.radians(_degrees(rad))
-    assert back == rad or abs(back - rad) <= 2 * math.ulp(rad)
-
-
-names = st.text(alphabet="abcdefghijklmnopqrstuvwxyzé-_ 0123456789", min_size=1, max_size=12)
-coord = st.floats(-50, 50, allow_nan=False).map(lambda v: round(v, 3))
-positive = st.floats(0.1, 5, allow_nan=False)
-degrees = st.one_of(st.integers(-45, 45), st.floats(-45, 45, allow_nan=False))
-
-
-@st.composite
-def star_polygon(draw):
-    k = draw(st.integers(3, 9))
-    radii = draw(st.lists(st.floats(0.5, 2.0), min_size=k, max_size=k))
-    verts = [[r * math.cos(2 * math.pi * i / k), r * math.sin(2 * math.pi * i / k)]
-             for i, r in enumerate(radii)]
-    return verts[::-1] if draw(st.booleans()) else verts
-
-
-@st.composite
-def shape_table(draw, types):
-    t = draw(st.sampled_from(types))
-    d = {"type": t}
-    if t == "box":
-        d["size"] = [draw(positive), draw(positive)]
-    elif t == "polygon":
-        d["vertices"] = draw(star_polygon())
-    elif t == "ellipse":
-        d |= {"a": draw(positive), "b": draw(positive)}
-        if draw(st.booleans()):
-            d["segments"] = draw(st.integers(3, 100))
-    elif t == "circle":
-        d |= {"center": [draw(coord), draw(coord)], "radius": draw(positive)}
-    else:
-        d |= {"a": [draw(coord), draw(coord)], "b": [draw(coord), draw(coord)]}
-        if d["a"] == d["b"] or draw(st.booleans()):
-            d["radius"] = draw(positive)
-    if t in ("box", "ellipse") and draw(st.booleans()):
-        d |= {"center": [draw(coord), draw(coord)], "angle": draw(degrees)}
-    return d
-
-
-@st.composite
-def scenario_dict(draw):
-    n_movers = draw(st.integers(1, 2))
-    taken = set()
-
-    def fresh(prefix):
-        base = draw(names).strip() or prefix
-        nm = base
-        while nm in taken:
-            nm = f"{base}{len(taken)}"
-        taken.add(nm)
-        return nm
-
-    movers = []
-    for _ in range(n_movers):
-        n = draw(st.integers(2, 4))
-        m = {"name": fresh("m"), "body": draw(shape_table(("box", "polygon", "ellipse"))),
-             "poses": [[draw(coord), draw(coord), draw(degrees)] for _ in range(n)]}
-        if draw(st.booleans()):
-            m["weights"] = [draw(st.floats(0.5, 2.0)) for _ in range(n)]
-        if draw(st.booleans()):
-            m["e"] = draw(st.floats(0.05, 1.0))
-        if draw(st.booleans()):
-            m["frame"] = draw(st.sampled_from(["start", "world"]))
-        if draw(st.booleans()):
-            m["samples"] = draw(st.integers(2, 300))
-        movers.append(m)
-    data = {"movers": movers}
-    if draw(st.booleans()):
-        data["name"] = draw(names)
-    if draw(st.booleans()):
-        data["description"] = draw(st.text(max_size=30))
-    obstacles = []
-    for _ in range(draw(st.integers(0, 3))):
-        obstacles.append({"name": fresh("o"), **draw(shape_table(
-            ("circle", "box", "polygon", "segment", "ellipse")))})
-    if obstacles or draw(st.booleans()):
-        data["obstacles"] = obstacles
-    props = []
-    for _ in range(draw(st.integers(0, 2))):
-        p = {"name": fresh("p"), **draw(shape_table(("box", "polygon", "ellipse", "circle")))}
-        if draw(st.booleans()):
-            p |= {"mass": draw(positive), "friction": draw(st.floats(0, 1)),
-                  "elasticity": draw(st.floats(0, 1))}
-        props.append(p)
-    if props:
-        data["props"] = props
-    if draw(st.booleans()):
-        pb = {"duration": draw(positive), "tolerance": draw(st.floats(1e-6, 0.5)),
-              "gravity": [draw(coord), draw(coord)]}
-        if draw(st.booleans()):
-            pb["steps"] = draw(st.integers(1, 1000))
-        data["playback"] = pb
-    target = draw(st.sampled_from(movers))
-    n = len(target["poses"])
-    if draw(st.booleans()):
-        study = {"e": draw(st.lists(st.floats(0.05, 1.0), min_size=1, max_size=3)),
-                 "weights": [[draw(st.floats(0.5, 2.0)) for _ in range(n)]],
-                 "frames": draw(st.sampled_from([["start"], ["world"], ["start", "world"]]))}
-        if n_movers > 1 or draw(st.booleans()):
-            study["mover"] = target["name"]
-        data["study"] = study
-    if draw(st.booleans()):
-        vary = {"weights": draw(st.one_of(st.just(True), st.just([0.2, 5.0]))),
-                "e": [0.05, draw(st.floats(0.1, 1.0))],
-                f"poses[{n - 1}]": {"x": [-1.0, 1.0], "theta": [draw(degrees), 90]}}
-        opt = {"vary": vary, "objective": draw(st.sampled_from(
-            ["swept_area", "object_norm_length", "path_length", "swept_overlap_area"])),
-            "clearance": draw(st.floats(0, 1)), "budget": draw(st.integers(1, 500)),
-            "seed": draw(st.integers(0, 2**32))}
-        if n_movers > 1 or draw(st.booleans()):
-            opt["mover"] = target["name"]
-        data["optimize"] = opt
-    return data
-
-
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(scenario_dict())
-def test_generated_scenarios_round_trip(data):
-    VALIDATOR.validate(data)
-    sc = scenario_from_dict(data, source="gen.toml")
-    text = scenario_to_toml(sc)
-    again = scenario_from_dict(tomllib.loads(text), source="gen.toml")
-    assert again == sc
-    assert scenario_to_toml(again) == text
 
 
 # --------------------------------------------------------------------------- fuzzing
@@ -717,100 +481,3 @@ def test_mutated_scenarios_only_raise_scenario_error(data):
         return
     # Whatever loads must also write and load back unchanged.
     assert scenario_from_dict(tomllib.loads(scenario_to_toml(sc)), source="fuzz.toml") == sc
-
-
-# --------------------------------------------------------------------------- physical claims
-
-
-def _poses(mover, n=2001, **kw):
-    verts = geometry.outline(mover.body)
-    ell = geometry.inertia_ellipse(verts)
-    principal = compose(mover.poses_array, ell.offset)
-    e = kw.get("e", mover.e if mover.e is not None else ell.e)
-    out = casteljau(principal, np.linspace(0, 1, n), e=e,
-                    weights=kw.get("weights", mover.weights), frame=mover.frame)
-    return transform_points(compose(out, inverse(ell.offset)), verts)
-
-
-def _obstacle(o):
-    if isinstance(o.shape, Segment) and o.shape.radius == 0:
-        return shapely.LineString([o.shape.a, o.shape.b])
-    return shapely.Polygon(geometry.outline(o.shape, 256))
-
-
-def _clearance(placed, geom) -> float:
-    polys = shapely.polygons(placed)
-    return float(shapely.distance(polys, geom).min())
-
-
-def _scenario(stem):
-    return load_scenario(ROOT / "scenarios" / f"{stem}.toml")
-
-
-def test_three_pose_post_e_one_tenth_clears_and_e_one_hits():
-    sc = _scenario("three-pose-post")
-    post = _obstacle(sc.obstacles[0])
-    m = sc.movers[0]
-    assert _clearance(_poses(m, e=0.1), post) >= 0.2
-    assert _clearance(_poses(m, e=1.0), post) == 0.0
-
-
-def test_narrow_gap_and_corridor_are_clear():
-    for stem, margin in (("narrow-gap", 0.2), ("corridor-bend", 0.3)):
-        sc = _scenario(stem)
-        placed = _poses(sc.movers[0])
-        for o in sc.obstacles:
-            assert _clearance(placed, _obstacle(o)) >= margin, (stem, o.name)
-
-
-def test_l_notch_the_l_clears_the_post_but_its_hull_does_not():
-    sc = _scenario("l-notch")
-    post = _obstacle(sc.obstacles[0])
-    placed = _poses(sc.movers[0])
-    assert _clearance(placed, post) >= 0.3
-    hulls = shapely.convex_hull(shapely.polygons(placed))
-    assert float(shapely.distance(hulls, post).min()) == 0.0
-
-
-def test_thin_wall_is_stepped_over_by_the_samples_but_crossed():
-    sc = _scenario("thin-wall")
-    m = sc.movers[0]
-    wall = _obstacle(sc.obstacles[0])
-    assert m.samples == 5
-    assert _clearance(_poses(m, n=m.samples), wall) >= 0.5
-    assert _clearance(_poses(m), wall) == 0.0
-
-
-def test_crates_are_in_the_pushers_way():
-    sc = _scenario("crates")
-    placed = _poses(sc.movers[0])
-    start = shapely.Polygon(placed[0])
-    for p in sc.props:
-        crate = shapely.Polygon(geometry.outline(p.shape))
-        assert start.distance(crate) > 0.5  # not touching at the start
-        assert _clearance(placed, crate) == 0.0  # but pushed later
-
-
-# --------------------------------------------------------------------------- documentation
-
-DOCS = (ROOT / "docs" / "scenarios.md").read_text(encoding="utf-8")
-
-
-def test_the_documented_example_loads(tmp_path):
-    block = DOCS.split("## Example", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
-    sc = load_text(tmp_path, block, "narrow-gap.toml")
-    assert sc.name == "narrow-gap" and sc.optimize.poses[0].index == 1
-    VALIDATOR.validate(tomllib.loads(block))
-
-
-def test_every_key_is_documented():
-    import shapemotion.scenario as mod
-
-    keys = {*mod._TOP_KEYS, *mod._MOVER_KEYS, *mod._PLAYBACK_KEYS, *mod._STUDY_KEYS,
-            *mod._OPTIMIZE_KEYS, *mod._VARY_POSE_KEYS, "type", "mass", "friction",
-            "elasticity", "weights", "e", "poses[i]"}
-    keys |= {k for ks in mod._SHAPE_KEYS.values() for k in ks}
-    missing = sorted(k for k in keys if f"`{k}" not in DOCS and f'"{k}"' not in DOCS)
-    assert not missing
-    for kinds in (mod.BODY_TYPES, mod.OBSTACLE_TYPES, mod.PROP_TYPES, mod.OBJECTIVES):
-        assert all(f"`{k}`" in DOCS for k in kinds)
