@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import time
 import tomllib
 
 import pytest
@@ -21,6 +22,7 @@ from scenario.common import (
 )
 from shapemotion import geometry
 from shapemotion.model import (
+    LIMITS,
     Box,
     Circle,
     Ellipse,
@@ -481,3 +483,56 @@ def test_mutated_scenarios_only_raise_scenario_error(data):
         return
     # Whatever loads must also write and load back unchanged.
     assert scenario_from_dict(tomllib.loads(scenario_to_toml(sc)), source="fuzz.toml") == sc
+
+
+# --------------------------------------------------------------------------- cheap refusals
+
+MOVER_TOML = """[[movers]]
+name = "plank"
+body = { type = "box", size = [4, 0.4] }
+poses = [[0, 0, 0], [10, 0, 30]]
+"""
+
+
+@pytest.mark.parametrize("inline", [True, False], ids=["inline", "tables"])
+def test_a_million_obstacles_are_refused_before_parsing(tmp_path, inline):
+    # Issue 13, item 7: 10^6 obstacles (~58 MB) took 35 s and 1 GB in tomllib before the
+    # obstacles limit refused them. The pre-scan counts them first.
+    n = 10**6
+    if inline:
+        entry = '{name="o%d",type="circle",center=[1,2],radius=1},\n'
+        body = "obstacles = [\n" + "".join(entry % i for i in range(n)) + "]\n"
+        how = "inline tables"
+    else:
+        entry = '[[obstacles]]\nname="o%d"\ntype="circle"\ncenter=[1,2]\nradius=1\n'
+        body = "".join(entry % i for i in range(n))
+        how = "[[obstacles]] tables"
+    path = tmp_path / "many.toml"
+    path.write_text(body + MOVER_TOML if inline else MOVER_TOML + body, encoding="utf-8")
+    assert 50e6 < path.stat().st_size < LIMITS["file_bytes"]
+    start = time.perf_counter()
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    elapsed = time.perf_counter() - start
+    assert elapsed < 5.0
+    assert info.value.field == "obstacles"
+    assert info.value.message == (f"at most {LIMITS['obstacles']} obstacles allowed (the "
+                                  f"obstacles limit), the file has {n} {how}")
+
+
+def test_the_prescan_does_not_count_braces_of_other_tables(tmp_path, set_limit):
+    # Two obstacles, each beside props with inline shapes and a mover body: the count of
+    # the obstacles array stops at the next table header.
+    set_limit("obstacles", 2)
+    text = (
+        'obstacles = [{ name = "a", type = "circle", center = [5, 5], radius = 1 },\n'
+        '             { name = "b", type = "circle", center = [9, 9], radius = 1 }]\n\n'
+        + MOVER_TOML +
+        '\n[[props]]\nname = "c"\ntype = "box"\nsize = [1, 1]\ncenter = [20, 20]\n\n'
+        '[optimize]\n[optimize.vary]\n"poses[1]" = { x = [8, 12] }\n'
+    )
+    sc = load_text(tmp_path, text)
+    assert [o.name for o in sc.obstacles] == ["a", "b"]
+    set_limit("obstacles", 1)
+    with pytest.raises(ScenarioError, match="the file has 2 inline tables"):
+        load_text(tmp_path, text)

@@ -140,31 +140,40 @@ def _read_text(p: Path, file: str) -> str:
     return text.removeprefix("\ufeff")
 
 
-#: A line that starts a table or array-of-tables header, e.g. ``[playback]``, ``[[props]]``
-#: (an array element such as ``[0, 1]`` starts with a number instead).
-_HEADER_RE = re.compile(r"^[ \t]*\[\[?[ \t]*[A-Za-z_\"'-]", re.MULTILINE)
+def _next_header(text: str, start: int) -> int:
+    """Where the next table header line (``[name]``, ``[[name]]``) starts, or the text's end.
+
+    A line starting with ``[`` and then a digit or sign is an array element, not a header.
+    """
+    pos = text.find("\n[", start)
+    while pos >= 0:
+        after = text[pos + 2 : pos + 3]
+        if after == "[" or after.isalpha() or after in "\"'_-":
+            return pos
+        pos = text.find("\n[", pos + 2)
+    return len(text)
 
 
 def _prescan(text: str, file: str) -> None:
     """Refuse too many movers, obstacles or props before parsing (issue 13, item 7).
 
     Parsing a 58 MB file of 10^6 obstacles takes tomllib half a minute and a gigabyte
-    before the obstacles limit could refuse them. Counting is cheap: each entry is
-    either an ``[[obstacles]]`` header or an inline table ``{`` inside an
-    ``obstacles = [...]`` array, which ends before the next header. Braces or headers
-    inside strings could only make the count too high, and only a file with more
-    such strings than the limit itself could be refused wrongly.
+    before the obstacles limit could refuse them. Counting is cheap (plain substring
+    counts, no regular expression over the whole text): each entry is either an
+    ``[[obstacles]]`` header or an inline table ``{`` inside an ``obstacles = [...]``
+    array, which ends before the next header. Braces or headers inside strings could
+    only make a count too high, so only a file with more such strings than the limit
+    itself could be refused wrongly; a header written with inner spaces
+    (``[[ obstacles ]]``) is not counted here and is refused after parsing instead.
     """
     for kind in ("movers", "obstacles", "props"):
         limit = LIMITS[kind]
-        key = re.escape(kind)
-        headers = len(re.findall(rf"^[ \t]*\[\[[ \t]*{key}[ \t]*\]\]", text, re.MULTILINE))
-        inline = 0
-        m = re.search(rf"^[ \t]*{key}[ \t]*=[ \t]*\[", text, re.MULTILINE)
-        if m:
-            end = _HEADER_RE.search(text, m.end())
-            inline = text.count("{", m.end(), end.start() if end else len(text))
-        count, how = (headers, f"[[{kind}]] tables") if headers else (inline, "inline tables")
+        count, how = text.count(f"[[{kind}]]"), f"[[{kind}]] tables"
+        if count <= limit and (f"{kind} =" in text or f"{kind}=" in text):
+            m = re.search(rf"^[ \t]*{kind}[ \t]*=[ \t]*\[", text, re.MULTILINE)
+            if m:
+                count = text.count("{", m.end(), _next_header(text, m.end()))
+                how = "inline tables"
         if count > limit:
             raise ScenarioError(file, kind, f"at most {limit} {kind} allowed (the {kind} "
                                             f"limit), the file has {count} {how}")
