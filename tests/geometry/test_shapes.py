@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 
-from geometry.polygons import turn_sines
+from geometry.polygons import L_SHAPE, turn_sines
 from shapemotion import geometry as g
 from shapemotion.model import LIMITS, Box, Circle, Ellipse, PolygonShape, Segment
 
@@ -92,3 +93,120 @@ def test_outline_segment_capsule():
         g.outline(Segment((0, 0), (1, 0), 0.0))
     with pytest.raises(TypeError, match=r"^shape:"):
         g.outline("box")
+
+
+# --------------------------------------------------------------------------- the dispatch
+
+SHAPES = {
+    "box": Box((2.0, 1.0), (1.0, 2.0), 0.3),
+    "polygon": PolygonShape(tuple(L_SHAPE)),
+    "ellipse": Ellipse(2.0, 1.0, 32, (0.5, 0.0), 0.2),
+    "circle": Circle((3.0, 4.0), 0.5),
+    "segment": Segment((0.0, 0.0), (4.0, 0.0), 0.25),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES))
+def test_type_name_is_the_scenario_file_name(name):
+    # Issue 13, item 6: `check` printed "polygonshape"; the file calls it "polygon".
+    assert g.type_name(SHAPES[name]) == name
+
+
+def test_type_name_refuses_what_is_not_a_shape():
+    with pytest.raises(TypeError, match="expected Box, PolygonShape"):
+        g.type_name((0.0, 0.0))
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES))
+def test_bounds_contain_the_outline(name):
+    shape = SHAPES[name]
+    x0, y0, x1, y1, px, py = g.shape_bounds(shape)
+    v = g.outline(shape)  # 64 segments for the round shapes
+    eps = 1e-12 * max(map(abs, (x0, y0, x1, y1)))  # cos/sin rounding of a turned box
+    assert (v[:, 0] >= x0 - eps).all() and (v[:, 0] <= x1 + eps).all()
+    assert (v[:, 1] >= y0 - eps).all() and (v[:, 1] <= y1 + eps).all()
+    assert x0 <= px <= x1 and y0 <= py <= y1
+
+
+@pytest.mark.parametrize("name", sorted(SHAPES))
+def test_convex_parts_tile_the_outline(name):
+    # Independent second method: shapely's area of the outline polygon.
+    shape = SHAPES[name]
+    parts = g.convex_parts(shape)
+    assert all(g.is_convex(p) for p in parts)
+    assert sum(g.polygon_area(p) for p in parts) == pytest.approx(
+        shapely.Polygon(g.outline(shape)).area, rel=1e-12)
+    assert g.piece_count(shape) == (1 if name in ("circle", "segment") else len(parts))
+
+
+def test_pymunk_shapes_match_the_kind():
+    import pymunk
+
+    body = pymunk.Body(body_type=pymunk.Body.STATIC)
+    (c,) = g.pymunk_shapes(SHAPES["circle"], body)
+    assert isinstance(c, pymunk.Circle) and c.radius == 0.5 and tuple(c.offset) == (3.0, 4.0)
+    (s,) = g.pymunk_shapes(SHAPES["segment"], body)
+    assert isinstance(s, pymunk.Segment) and s.radius == 0.25
+    polys = g.pymunk_shapes(SHAPES["polygon"], body)
+    assert len(polys) == 2 and all(isinstance(p, pymunk.Poly) for p in polys)
+    # the L's area (3) is kept: Poly would have taken the hull (3.5) of the whole L
+    assert sum(p.area for p in polys) == pytest.approx(3.0)
+
+
+def test_shapely_geometry_areas():
+    # Box 2 x 1 = 2; a circle of radius 0.5 with area-preserving vertices = π/4;
+    # a capsule of length 4 and radius 0.25: 4·0.5 + π·0.25², but its sides sit at the
+    # caps' scaled radius r·(1 + ~2e-7) for 4096 vertices, so within 1e-6 relative;
+    # a radius-0 segment has no area.
+    assert g.shapely_geometry(SHAPES["box"]).area == pytest.approx(2.0, rel=1e-12)
+    assert g.shapely_geometry(SHAPES["circle"]).area == pytest.approx(math.pi / 4, rel=1e-9)
+    assert g.shapely_geometry(SHAPES["segment"]).area == pytest.approx(
+        2.0 + math.pi * 0.0625, rel=1e-6)
+    line = g.shapely_geometry(Segment((0.0, 0.0), (3.0, 4.0)))
+    assert line.geom_type == "LineString" and line.length == pytest.approx(5.0)
+    assert g.shapely_geometry(Segment((1.0, 1.0), (1.0, 1.0), 0.0)).geom_type == "Point"
+
+
+def test_a_polygon_is_validated_once_and_its_outline_is_read_only(monkeypatch):
+    from shapemotion.geometry import shapes
+
+    calls = []
+    real = shapes.validate_polygon
+    monkeypatch.setattr(shapes, "validate_polygon", lambda v, n: calls.append(n) or real(v, n))
+    shape = PolygonShape(((0.0, 0.0), (5.0, 0.0), (5.0, 1.0), (1.0, 1.0), (1.0, 7.0),
+                          (0.0, 7.0)))
+    first = g.outline(shape)
+    for _ in range(3):
+        assert g.outline(shape) is first
+        g.convex_parts(shape)
+        g.shapely_geometry(shape)
+    assert len(calls) == 1
+    with pytest.raises(ValueError, match="read-only"):
+        first[0, 0] = 1.0
+
+
+def test_body_frame_is_computed_once_per_body():
+    body = Box((4.0, 0.4), (1.0, 0.0), 0.5)
+    bf = g.body_frame(body)
+    assert g.body_frame(Box((4.0, 0.4), (1.0, 0.0), 0.5)) is bf  # an equal shape: same entry
+    # principal frame of a 4 x 0.4 box: e = 0.1, centroid at its center, angle 0.5
+    assert bf.ellipse.e == pytest.approx(0.1, rel=1e-12)
+    assert bf.ellipse.centroid == pytest.approx((1.0, 0.0), abs=1e-12)
+    assert bf.ellipse.angle == pytest.approx(0.5, abs=1e-12)
+    assert bf.r_max == pytest.approx(math.hypot(2.0, 0.2), rel=1e-12)
+    assert sum(g.polygon_area(p) for p in bf.pieces) == pytest.approx(1.6, rel=1e-12)
+
+
+def test_an_unhashable_shape_is_computed_without_the_cache():
+    shape = PolygonShape([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # lists: not hashable
+    assert g.outline(shape).tolist() == [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+
+
+def test_geometry_imports_no_pymunk():
+    import subprocess
+    import sys
+
+    code = ("import sys, shapemotion.geometry; print('pymunk' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"

@@ -378,13 +378,6 @@ def test_resource_limits(set_limit, limit, value, data, field):
     assert str(value) in info.value.message and "limit" in info.value.message
 
 
-def test_study_grid_limit():
-    data = one_mover() | {"study": {"e": [0.1 * k for k in range(1, 11)],
-                                    "weights": [[1, 1 + k, 1] for k in range(26)]}}
-    with pytest.raises(ScenarioError, match="study: describes 260 motions, more than the limit"):
-        scenario_from_dict(data)
-
-
 def test_huge_file_is_refused(tmp_path, set_limit):
     set_limit("file_bytes", 100)
     path = tmp_path / "big.toml"

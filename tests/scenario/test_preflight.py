@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from scenario.common import (
     loads,
     one_mover,
 )
+from shapemotion.errors import DenominatorError
+from shapemotion.model import DEFAULTS, LIMITS, Box, Mover
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.scenario import (
     ScenarioError,
+    motion_problem,
+    mover_problem,
     scenario_from_dict,
 )
 
@@ -33,3 +41,59 @@ def test_denominator_check_takes_e_from_the_body():
     assert not loads(one_mover(poses=poses, weights=weights))
     assert loads(one_mover(body=square, poses=poses, weights=weights))
     assert not loads(one_mover(body=square, poses=poses, weights=weights, e=0.1))
+
+
+def _fine_grid_fails(control, e, weights) -> bool:
+    """Second method: evaluate on 20x the preflight's grid and see whether it raises."""
+    try:
+        casteljau(control, np.linspace(0.0, 1.0, 20_001), e=e, weights=weights)
+    except DenominatorError:
+        return True
+    return False
+
+
+@pytest.mark.parametrize("turn", [120.0, 150.0, 170.0])
+def test_motion_problem_agrees_with_a_twenty_times_finer_grid(turn):
+    # Weights from equal (never vanishes) down to 1:20, across the point where the
+    # running weight starts to cross zero for this turn and e = 0.1.
+    control = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, math.radians(turn)]])
+    outcomes = set()
+    for w in np.geomspace(1.0, 0.05, 25):
+        problem = motion_problem(control, e=0.1, weights=[1.0, w])
+        fails = _fine_grid_fails(control, 0.1, [1.0, w])
+        assert (problem is not None) == fails, w
+        if problem:
+            assert "rational denominator" in problem and "control poses 0 and 1" in problem
+        outcomes.add(fails)
+    assert outcomes == {True, False}  # the sweep crosses the boundary
+
+
+def test_the_preflight_grid_is_finer_than_few_samples():
+    # A mover with only 2 samples is still checked on DEFAULTS["denominator_samples"] s:
+    # its samples s = 0 and 1 are both fine (W = w0 and w1 there), the middle is not.
+    data = one_mover(poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.25], e=0.1, samples=2)
+    with pytest.raises(ScenarioError, match="rational denominator"):
+        scenario_from_dict(data)
+    assert DEFAULTS["denominator_samples"] >= 1001
+
+
+def test_mover_problem_uses_the_body_e_unless_told():
+    plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 0.0, 0.0), (10.0, 0.0, math.radians(150))),
+                  (1.0, 0.25))
+    square = Mover("sq", Box((1.0, 1.0)), plank.poses, plank.weights)
+    assert mover_problem(plank) is not None  # body e = 0.1
+    assert mover_problem(square) is None  # body e = 1: f_y <= 1, W never crosses 0
+    assert mover_problem(square, e=0.1) is not None
+    assert mover_problem(plank, weights=(1.0, 1.0)) is None
+
+
+def test_the_study_limit_message_names_the_limit():
+    # Issue 13, item 11: 10 e values x 26 weight lists = 260 > 256 motions.
+    data = one_mover() | {"study": {"e": [0.1 * k for k in range(1, 11)],
+                                    "weights": [[1, 1 + k, 1] for k in range(26)]}}
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(data)
+    assert info.value.field == "study"
+    assert info.value.message.startswith(
+        f"describes 260 motions, more than the limit of {LIMITS['study_points']} motions per "
+        f"study (the study-points limit)")

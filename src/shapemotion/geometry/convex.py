@@ -89,6 +89,7 @@ def convex_pieces(vertices) -> list[np.ndarray]:
 
     Examples
     --------
+    >>> from shapemotion.geometry import polygon_area
     >>> L = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]
     >>> [len(p) for p in convex_pieces(L)], sum(polygon_area(p) for p in convex_pieces(L))
     ([4, 4], 3.0)

@@ -153,6 +153,7 @@ def to_principal(vertices, ellipse: InertiaEllipse) -> np.ndarray:
 
     Examples
     --------
+    >>> from shapemotion.geometry import box_vertices
     >>> ell = inertia_ellipse(box_vertices(2.0, 4.0))  # tall box: major axis along y
     >>> ell.angle == np.pi / 2, to_principal([(0.0, 2.0)], ell).round(12).tolist()
     (True, [[2.0, 0.0]])
@@ -181,6 +182,7 @@ def inertia_ellipse(vertices) -> InertiaEllipse:
 
     Examples
     --------
+    >>> from shapemotion.geometry import box_vertices
     >>> ell = inertia_ellipse(box_vertices(4.0, 0.4, angle=0.3))
     >>> bool(np.isclose(ell.a, 2 * np.sqrt(16 / 12))), round(ell.angle, 12)
     (True, 0.3)

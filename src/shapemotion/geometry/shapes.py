@@ -133,6 +133,7 @@ def ellipse_vertices(a, b, segments=64, center=(0.0, 0.0), angle=0.0) -> np.ndar
 
     Examples
     --------
+    >>> from shapemotion.geometry import polygon_area
     >>> v = ellipse_vertices(2.0, 1.0, 16)
     >>> round(polygon_area(v) / np.pi, 12)
     2.0
@@ -211,13 +212,18 @@ def _segment_outline(shape: Segment, segments: int) -> np.ndarray:
     return _capsule(shape.a, shape.b, r, _segments(segments))
 
 
+#: Area-preserving outlines of round shapes reach slightly beyond the radius: by this
+#: factor at the default 64 segments (8e-4), less for more segments.
+_ROUND_REACH = _area_preserving_scale(DEFAULTS["segments"])
+
+
 def _circle_bounds(shape: Circle):
-    (x, y), r = shape.center, shape.radius
+    (x, y), r = shape.center, shape.radius * _ROUND_REACH
     return x - r, y - r, x + r, y + r, x, y
 
 
 def _segment_bounds(shape: Segment):
-    (ax, ay), (bx, by), r = shape.a, shape.b, shape.radius
+    (ax, ay), (bx, by), r = shape.a, shape.b, shape.radius * _ROUND_REACH
     return min(ax, bx) - r, min(ay, by) - r, max(ax, bx) + r, max(ay, by) + r, ax, ay
 
 
@@ -372,13 +378,14 @@ def shape_bounds(shape) -> tuple[float, float, float, float, float, float]:
     """``(xmin, ymin, xmax, ymax, px, py)``: a box that contains the shape, and a point of it.
 
     Cheap (no outline is built) and conservative: it may be larger than the
-    tight box, never smaller.
+    tight box, never smaller, also for the outline polygons of round shapes with at
+    least ``DEFAULTS["segments"]`` (64) vertices, which reach ~8e-4 r beyond r.
 
     Examples
     --------
-    >>> from shapemotion.model import Circle
-    >>> shape_bounds(Circle((1.0, 2.0), 0.5))
-    (0.5, 1.5, 1.5, 2.5, 1.0, 2.0)
+    >>> from shapemotion.model import Box
+    >>> shape_bounds(Box((2.0, 1.0), center=(1.0, 2.0)))
+    (0.0, 1.5, 2.0, 2.5, 1.0, 2.0)
     """
     return _kind(shape).bounds(shape)
 

@@ -219,8 +219,8 @@ PLAYBACK = (
     Key("tolerance", number(LIMITS["min_tolerance"], 1) | {
         "exclusiveMaximum": 1, "description": "relative to the mover's size"},
         "number", f"contacts deeper than tolerance × size are never missed; at least "
-        f"{_short(LIMITS['min_tolerance'])} and < 1 (size = twice the largest vertex distance from the "
-        f"centroid)", "relative to the mover's size", default=DEFAULTS["tolerance"]),
+        f"{_short(LIMITS['min_tolerance'])} and < 1 (size = twice the largest vertex distance "
+        f"from the centroid)", "relative to the mover's size", default=DEFAULTS["tolerance"]),
     Key("gravity", POINT, "`[gx, gy]`", "gravity on the props (0: seen from above)",
         "length / s²", default=DEFAULTS["gravity"]),
 )
