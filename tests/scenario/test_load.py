@@ -529,3 +529,17 @@ def test_the_prescan_does_not_count_braces_of_other_tables(tmp_path, set_limit):
     set_limit("obstacles", 1)
     with pytest.raises(ScenarioError, match="the file has 2 inline tables"):
         load_text(tmp_path, text)
+
+
+def test_loading_computes_each_body_frame_once(monkeypatch):
+    # The mover check, the denominator preflight and every [study] grid point all need
+    # the body's principal frame; it is computed once (and cached for the run).
+    from shapemotion.geometry import shapes
+
+    calls = []
+    real = shapes.inertia_ellipse
+    monkeypatch.setattr(shapes, "inertia_ellipse", lambda v: calls.append(1) or real(v))
+    body = {"type": "box", "size": [4.0, 0.4125]}  # a size no other test uses: not cached
+    scenario_from_dict(one_mover(body=body) | {"study": {"e": [0.2, 0.5, 1.0],
+                                                         "weights": [[1, 2, 1], [1, 1, 1]]}})
+    assert len(calls) == 1
