@@ -65,15 +65,16 @@ class BodyInfo:
 
 
 def body_info(shape) -> BodyInfo:
-    """Inertia ellipse, principal outline and convex pieces of a body shape."""
-    verts = geometry.outline(shape)
-    ell = geometry.inertia_ellipse(verts)
-    offset = np.asarray(ell.offset, dtype=np.float64)
-    local = geometry.to_principal(verts, ell)
-    pieces = tuple(np.asarray(p, dtype=np.float64) for p in geometry.convex_pieces(local))
+    """Inertia ellipse, principal-frame outline and convex pieces of a body shape.
+
+    Built from :func:`shapemotion.geometry.body_frame`, which computes them once per
+    shape (the loader already did).
+    """
+    frame = geometry.body_frame(shape)
+    ell = frame.ellipse
     return BodyInfo(area=float(ell.area), a=float(ell.a), b=float(ell.b), e=float(ell.e),
-                    offset=tuple(float(v) for v in offset), outline=local, pieces=pieces,
-                    r_max=float(np.hypot(local[:, 0], local[:, 1]).max()))
+                    offset=tuple(float(v) for v in np.asarray(ell.offset, dtype=np.float64)),
+                    outline=frame.outline, pieces=frame.pieces, r_max=frame.r_max)
 
 
 @dataclass(frozen=True, eq=False)

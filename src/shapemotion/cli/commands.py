@@ -22,7 +22,6 @@ from shapemotion.cli.common import (
     png_bytes,
     refuse_unused_render_options,
     render_options,
-    type_name,
 )
 from shapemotion.errors import InputError, UsageError
 from shapemotion.model import DEFAULTS, LIMITS
@@ -69,6 +68,7 @@ def cmd_motion(args) -> int:
 
 def cmd_check(args) -> int:
     """Validate scenario files and summarise their bodies, poses and obstacles."""
+    from shapemotion import geometry
     from shapemotion.pipeline import prepare_mover
     from shapemotion.scenario import ScenarioError, load_scenario
 
@@ -97,9 +97,9 @@ def cmd_check(args) -> int:
             poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
             print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
         for o in sc.obstacles:
-            print(f"  obstacle {o.name}: {type_name(o.shape)}")
+            print(f"  obstacle {o.name}: {geometry.type_name(o.shape)}")
         for p in sc.props:
-            print(f"  prop {p.name}: {type_name(p.shape)}, mass {p.mass:g}")
+            print(f"  prop {p.name}: {geometry.type_name(p.shape)}, mass {p.mass:g}")
     return EXIT_BAD_INPUT if failed else EXIT_OK
 
 

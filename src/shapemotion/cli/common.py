@@ -120,15 +120,6 @@ def refuse_unused_render_options(args) -> None:
         raise UsageError(f"{gif_only[0]}: only used with --gif (a PNG has no frames)")
 
 
-TYPE_NAMES = {"Box": "box", "PolygonShape": "polygon", "Ellipse": "ellipse",
-               "Circle": "circle", "Segment": "segment"}
-
-
-def type_name(shape) -> str:
-    """The scenario-file name of a model shape's type (``polygon``, not ``polygonshape``)."""
-    return TYPE_NAMES[type(shape).__name__]
-
-
 def parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
