@@ -336,8 +336,7 @@ def dask_client(dask) -> Iterator:
 
 
 def _dask_unordered(func, shared, items, dask) -> Iterator[tuple[int, object]]:
-    import distributed
-
+    distributed = _import_distributed()
     with dask_client(dask) as client:
         ref = client.scatter(shared, broadcast=True, hash=False)
         futures = [client.submit(func, ref, item, pure=False) for item in items]
