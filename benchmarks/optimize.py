@@ -37,6 +37,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from shapemotion import optimize as opt
+    from shapemotion.optimize import search
     from shapemotion.scenario import load_scenario
 
     sc = load_scenario(SCENARIO)
@@ -44,7 +45,7 @@ def main(argv=None) -> int:
 
     # Time the DE generations: the recorder's map calls (several candidates each).
     de = {"t": 0.0, "n": 0}
-    real_de_map = opt._Recorder.de_map
+    real_de_map = search.Recorder.de_map
 
     def timed_de_map(self, func, iterable):
         before = len(self.history)
@@ -55,7 +56,7 @@ def main(argv=None) -> int:
             de["t"] += time.perf_counter() - t0
             de["n"] += len(self.history) - before
 
-    opt._Recorder.de_map = timed_de_map
+    search.Recorder.de_map = timed_de_map
 
     total = {1: [], 2: []}
     gens = {1: [], 2: []}
@@ -77,7 +78,7 @@ def main(argv=None) -> int:
                       f"{dt:.2f} s ({de['n']} in DE generations, {de['t']:.2f} s); best "
                       f"{res.best.objective if res.best else None}", file=sys.stderr)
 
-    opt._Recorder.de_map = real_de_map
+    search.Recorder.de_map = real_de_map
     m1, m2 = statistics.median(total[1]), statistics.median(total[2])
     g1, g2 = statistics.median(gens[1]), statistics.median(gens[2])
     print(f"scenario {SCENARIO.name}, budget {args.budget}, {len(problem.variables)} variables, "

@@ -163,10 +163,11 @@ def progress_bar(total: int, enabled: bool | None, *, desc: str, unit: str,
 
 # ------------------------------------------------------------------------ local processes
 
-#: Modules a worker needs loaded: imported once before fork, or by the forkserver.
+#: Modules a run needs loaded: imported once before fork, or by the forkserver. (The
+#: callers' own modules, study and optimize, come with the pickled task: this layer
+#: sits below them.)
 _PRELOAD = ("pymunk", "shapely", "shapemotion.pipeline", "shapemotion.sim",
-            "shapemotion.measure", "shapemotion.report", "shapemotion.study",
-            "shapemotion.optimize")
+            "shapemotion.measure", "shapemotion.report")
 
 
 def _preload() -> None:
@@ -292,7 +293,10 @@ def _connect(distributed, address: str):
 
     try:
         parse_address(address, strict=True)
-        asyncio.run(_probe(address))
+        try:
+            asyncio.get_running_loop()
+        except RuntimeError:  # no loop in this thread (the CLI): probe first
+            asyncio.run(_probe(address))
     except (ValueError, TypeError) as exc:
         raise InputError(f"--dask: not a usable scheduler address: {address!r}: "
                          f"{_one_line(exc)} (expected e.g. tcp://127.0.0.1:8786)") from None
@@ -379,6 +383,13 @@ def run_unordered(func: Callable, items: Iterable, *, shared=None, workers: int 
     Close the generator (``contextlib.closing``) when stopping early: that
     cancels the pending items and stops the workers. An exception in ``func``
     (or Ctrl-C, or :class:`Terminated`) does the same and propagates.
+
+    Examples
+    --------
+    >>> def scaled(k, x):
+    ...     return k * x
+    >>> sorted(run_unordered(scaled, [1, 2, 3], shared=10))
+    [(0, 10), (1, 20), (2, 30)]
     """
     items = list(items)
     if not items:
@@ -405,6 +416,12 @@ def executor_map(workers: int | None = None, dask=None) -> Iterator[Callable]:
     generations of ``scipy.optimize.differential_evolution(workers=f)``) pay
     the start-up once. ``func`` and the items must be picklable (module-level
     functions) unless ``workers=1`` (:func:`is_serial` tells that map apart).
+
+    Examples
+    --------
+    >>> with executor_map(workers=2) as pmap:  # doctest: +SKIP
+    ...     pmap(abs, [-1, 2, -3])
+    [1, 2, 3]
     """
     if dask is not None:
         if workers is not None:

@@ -142,3 +142,25 @@ def test_cli_compare_end_to_end(tmp_path, capsys):
                            workers=1, progress=False)
     assert rows == want.rows
     assert (out / "compare.png").read_bytes().startswith(b"\x89PNG")
+
+
+@pytest.mark.slow
+def test_three_pose_post_ties_are_ranked_by_contact_fraction(tmp_path):
+    """Issue 13 item 9, reproduced on the shipped grid: ranks 8-15 all hit the post
+    0.5 deep (to within 2e-7, far inside the 4e-3 collision tolerance of the 4 x 0.4
+    plank); their order must come from the next key, not from that noise."""
+    from conftest import SCENARIOS
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(SCENARIOS / "three-pose-post.toml")
+    res = study.compare(sc, out=tmp_path, workers=2, progress=False, png=False)
+    data = json.loads((tmp_path / "compare.json").read_text())
+    ranked = [res.rows[i] for i in data["ranking"]]
+    deep = ranked[7:]
+    assert len(deep) == 8
+    assert all(abs(r["max_depth"] - 0.5) < 1e-6 for r in deep)
+    fractions = [r["contact_fraction"] for r in deep]
+    assert fractions == sorted(fractions)
+    # Without the tolerance the noise decides, and it does not follow the fractions.
+    noisy = [r["contact_fraction"] for r in study.rank_rows(res.rows)[7:]]
+    assert noisy != sorted(noisy)
