@@ -231,17 +231,20 @@ def test_an_unreachable_address_fails_within_the_connect_timeout(tmp_path):
 # ------------------------------------------------------------------------------- SIGTERM
 
 
-def _cli_reports_signals() -> bool:
-    """Whether cli.py exits 128 + signal (a change for the lead to make in cli.py)."""
-    import inspect
-
-    from shapemotion import cli
-
-    return ".signal" in inspect.getsource(cli.cmd_compare)
+def _cpu_seconds(pids) -> float:
+    """User + system CPU time of ``pids`` (fields 14 and 15 of /proc/PID/stat)."""
+    total = 0
+    for pid in pids:
+        with contextlib.suppress(OSError, IndexError, ValueError):
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 def _terminate_when_working(args, settle: float):
-    """Start the CLI, wait for its two workers and ``settle`` s more, send SIGTERM.
+    """Start the CLI, wait until its two workers have done ``settle`` CPU seconds of
+    work between them (so some of it has finished, however loaded the machine), and
+    send SIGTERM.
 
     Returns (exit code, stderr, the worker PIDs seen before the kill).
     """
@@ -255,8 +258,11 @@ def _terminate_when_working(args, settle: float):
             assert time.monotonic() < deadline, "the workers never started"
             time.sleep(0.1)
             kids = _descendants(proc.pid)
-        time.sleep(settle)
-        kids = _descendants(proc.pid)
+        while _cpu_seconds(kids) < settle:
+            assert proc.poll() is None, "finished before the signal: make the work longer"
+            assert time.monotonic() < deadline, "the workers never got to work"
+            time.sleep(0.1)
+            kids |= _descendants(proc.pid)
         assert proc.poll() is None, "finished before the signal: make the work longer"
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=60)
@@ -282,9 +288,6 @@ def test_sigterm_to_compare_keeps_finished_rows_and_stops_the_workers(tmp_path):
     for row in rows[:4]:
         point = study.grid_points(sc, e=(row["e"],), weights=(row["weights"],))[0]
         assert study.run_point(sc, point) == [row]
-    if not _cli_reports_signals():
-        pytest.xfail(f"cli.py still exits 130 for every interruption (got {code}); "
-                     "it should return 128 + res.signal")
     assert code == 128 + signal.SIGTERM == 143
 
 
@@ -297,7 +300,4 @@ def test_sigterm_to_optimize_keeps_the_best_so_far_and_stops_the_workers(tmp_pat
     rep = json.loads((tmp_path / "optimize.json").read_text())
     assert rep["interrupted"] is True and 1 <= rep["evaluations"] < 400
     assert len(rep["history"]) == rep["evaluations"]
-    if not _cli_reports_signals():
-        pytest.xfail(f"cli.py still exits 130 for every interruption (got {code}); "
-                     "it should return 128 + res.signal")
     assert code == 143

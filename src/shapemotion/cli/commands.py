@@ -10,6 +10,7 @@ import numpy as np
 from shapemotion.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_COLLISION,
+    EXIT_INTERRUPTED,
     EXIT_OK,
     floats,
     gif_bytes,
@@ -210,10 +211,15 @@ def cmd_compare(args) -> int:
     res = study.compare(sc, out=out, e=e, weights=weights, frames=frames, mover=args.mover,
                         workers=args.workers, dask=args.dask, resume=args.resume)
     failed = sum(1 for r in res.rows if r.get("error"))
-    note = " (interrupted: finished rows kept)" if res.interrupted else ""
+    note = " (stopped: finished rows kept)" if res.interrupted else ""
     print(f"wrote {out}/compare.csv, .json, .md, .png: {len(res.rows)} rows, {failed} failed"
           f"{note}", file=sys.stderr)
-    return 130 if res.interrupted else EXIT_OK
+    return _stopped_exit(res) if res.interrupted else EXIT_OK
+
+
+def _stopped_exit(res) -> int:
+    """128 + the signal that stopped the work (130 for Ctrl-C, 143 for SIGTERM)."""
+    return 128 + res.signal if res.signal is not None else EXIT_INTERRUPTED
 
 
 def cmd_optimize(args) -> int:
@@ -233,7 +239,7 @@ def cmd_optimize(args) -> int:
                             dask=args.dask, gif=args.gif)
     print(optimize.summary_line(res), file=sys.stderr)
     if res.interrupted:
-        return 130
+        return _stopped_exit(res)
     # Nothing feasible: every candidate collided or broke the margin.
     return EXIT_COLLISION if res.best is None else EXIT_OK
 

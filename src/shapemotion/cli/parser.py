@@ -135,7 +135,12 @@ def _figures(sub) -> None:
 
 def _compare(sub) -> None:
     p = sub.add_parser("compare", help="compare a grid of e and weights",
-                       description=cmd_compare.__doc__)
+                       description=cmd_compare.__doc__,
+                       epilog="Rows are ranked: collision-free by swept area, then colliding "
+                       "by max depth, then failed; values within the tolerance (lengths "
+                       "within the collision tolerance, others within 1e-9 relative) rank "
+                       "as equal and the next key decides (clearance, path length; contact "
+                       "fraction, swept area).")
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario file (TOML)")
     p.add_argument("--e", metavar="E,E,...",
                    help="comma-separated e values (default: the [study] table)")
@@ -143,8 +148,8 @@ def _compare(sub) -> None:
                    help='weight sets "1,1,1;1,0.25,1;..." (default: the [study] table)')
     p.add_argument("--frame", metavar="F[,F]", help="start, world, or both as start,world")
     p.add_argument("--mover", metavar="NAME",
-                   help="vary this mover only (default: the [study] table's, else every "
-                        "mover)")
+                   help="the mover to vary (required when the scenario has several; "
+                        "default: [study].mover or the only mover)")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="directory for compare.csv, .json, .md and .png")
     _add_executors(p, default="default: all cores, since the grid's runs are independent")
