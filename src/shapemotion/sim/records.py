@@ -1,0 +1,151 @@
+"""The records of playback: what goes in (:class:`Track`), what comes out, and the space.
+
+All are frozen dataclasses. Results (:class:`Contact`, :class:`Clearance`,
+:class:`MoverCollision`, :class:`PropResult`, :class:`PlaybackResult`) compare by
+value, so two runs of the same scene can be checked for equality.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+__all__ = ["Clearance", "Contact", "MoverCollision", "PlaybackResult", "PropResult", "Scene",
+           "Track"]
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """A prepared mover: its convex pieces and its motion.
+
+    Attributes
+    ----------
+    name : str
+    pieces : tuple of ndarray, shape (K, 2)
+        Convex counter-clockwise pieces in the body's principal frame (centroid
+        at the origin).
+    r_max : float
+        Largest vertex distance from the frame origin (the larger of this and
+        the pieces' own value is used).
+    poses_at : callable
+        ``s (K,) in [0, 1] -> poses (K, 3)`` of that frame; pure and deterministic.
+    samples : int
+        The user's evenly spaced sample count (>= 2): the first detection grid.
+    tolerance : float
+        Absolute tolerance in length units: contacts deeper than this are never
+        missed and the clearance is exact to it.
+    """
+
+    name: str
+    pieces: tuple[np.ndarray, ...]
+    r_max: float
+    poses_at: Callable[[np.ndarray], np.ndarray]
+    samples: int
+    tolerance: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact interval of a mover with one obstacle or other mover.
+
+    ``point`` and ``normal`` are in world coordinates at ``s_max_depth``; the
+    normal points from the mover to the other. ``max_depth >= 0`` is the depth
+    of the deepest overlap of a pair of convex pieces.
+    """
+
+    with_: str
+    kind: str  # "obstacle" | "mover"
+    s_start: float
+    s_end: float
+    max_depth: float
+    s_max_depth: float
+    point: tuple[float, float]
+    normal: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """Smallest signed distance to anything else over the continuous motion.
+
+    Negative means overlap: ``min = −(largest penetration depth)``. All None when
+    the scene holds nothing else (no obstacle and no other mover).
+    """
+
+    min: float | None
+    s: float | None
+    with_: str | None
+
+
+@dataclass(frozen=True)
+class MoverCollision:
+    """Detection results of one mover.
+
+    ``contact_fraction`` is the measure in s of the union of its contact
+    intervals; ``queries`` counts the ``Space.shape_query`` calls made for it.
+    """
+
+    name: str
+    collided: bool
+    first_contact_s: float | None
+    contact_fraction: float
+    max_depth: float
+    contacts: tuple[Contact, ...]
+    clearance: Clearance
+    queries: int
+
+
+@dataclass(frozen=True)
+class PropResult:
+    """What happened to a prop in the physics pass.
+
+    ``final_pose`` is ``(x, y, θ)`` of the prop's centroid frame, which starts at
+    ``(cx, cy, 0)``; θ in radians, never wrapped. ``touched``: a mover touched it.
+    """
+
+    name: str
+    touched: bool
+    displacement: float
+    rotation_deg: float
+    final_pose: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class PlaybackResult:
+    """``steps`` is the physics step count (the pass itself runs only with props)."""
+
+    movers: tuple[MoverCollision, ...]
+    props: tuple[PropResult, ...]
+    steps: int
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A pymunk space holding a scene, and what its shapes stand for.
+
+    Attributes
+    ----------
+    space : pymunk.Space
+    movers : tuple of pymunk.Body
+        Kinematic, one per track, placed at ``s = 0``; shape filter group ``i + 1``.
+    props : tuple of pymunk.Body
+        Dynamic, one per prop, at the prop's centroid with angle 0.
+    owner : dict
+        ``pymunk.Shape -> int``: obstacles ``0 .. n_obstacles − 1``, then movers,
+        then props.
+    n_obstacles : int
+    static_pieces : int
+        Static pymunk shapes (convex pieces, circles, segments).
+    static_bb : tuple of float or None
+        ``(left, bottom, right, top)`` of all obstacles; None without any.
+    """
+
+    space: pymunk.Space
+    movers: tuple[pymunk.Body, ...]
+    props: tuple[pymunk.Body, ...]
+    owner: dict
+    n_obstacles: int
+    static_pieces: int
+    static_bb: tuple[float, float, float, float] | None = None
