@@ -117,7 +117,3 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
                                    scene)
     return PlaybackResult(movers=movers, props=prop_results, steps=steps)
 
-
-# Old private names, kept for code and tests written against the single module.
-_check_track = check_track
-_near_obstacles = near_obstacles
