@@ -35,6 +35,7 @@ def _contact(c) -> dict:
         "max_depth": json_float(c.max_depth),
         "s_max_depth": json_float(c.s_max_depth),
         "point": _pt(c.point),
+        "mover_point": _pt(c.mover_point),
         "normal": _pt(c.normal),
     }
 

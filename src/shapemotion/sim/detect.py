@@ -21,6 +21,7 @@ from shapemotion import model
 from shapemotion.sim.bound import path_bound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.clearance import search_clearance
+from shapemotion.sim.contact import ContactGeometry, deepest_pair, placed, shape_core
 from shapemotion.sim.intervals import contact_runs
 from shapemotion.sim.query import Querier
 from shapemotion.sim.records import Clearance, Contact, MoverCollision, Scene, Track
@@ -146,26 +147,71 @@ def detect_contacts(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle]
     return detect(tracks, [check_track(t) for t in tracks], obstacles, scene)
 
 
-def _contacts_per_mover(det: Detector, tracks, searches) -> list[list[Contact]]:
+class _ContactGeometry:
+    """Exact contact geometry of a mover against an other id, at one parameter s."""
+
+    def __init__(self, det: Detector, checked, scene: Scene):
+        self.det = det
+        self.pieces = [p for p, _ in checked]
+        self.scene = scene
+        self._cores: dict | None = None
+
+    def _obstacle(self, x_id: int) -> list:
+        if self._cores is None:  # built once, only when some contact needs it
+            self._cores = {}
+            for shape, owner in self.scene.owner.items():
+                if owner < self.det.n_obs:
+                    self._cores.setdefault(owner, []).append(shape_core(shape))
+        return self._cores[x_id]
+
+    def _mover(self, j: int, s: float) -> list:
+        pose = track_poses(self.det.tracks[j], np.array([s]))[0]
+        return [placed(p, pose) for p in self.pieces[j]]
+
+    def at(self, i: int, x_id: int, s: float) -> ContactGeometry:
+        """Geometry of mover i against x_id at s (the deepest pair of pieces)."""
+        n_obs = self.det.n_obs
+        other = (self._obstacle(x_id) if x_id < n_obs
+                 else [(p, 0.0) for p in self._mover(x_id - n_obs, s)])
+        return deepest_pair(self._mover(i, s), other)
+
+
+def _contacts_per_mover(det: Detector, tracks, searches, geometry) -> list[list[Contact]]:
+    """Every mover's contacts, with their exact geometry at the deepest point."""
     n_obs = det.n_obs
     per: list[list[Contact]] = [[] for _ in tracks]
     for i, ms in enumerate(searches):
         if not ms.has_targets or ms.points.count == 0:
             continue
-        for x_id, s0, s1, d, sd, rec in ms.found:
-            _, px, py, nx, ny = rec
-            depth = max(0.0, -float(d))
-            point, normal = (float(px), float(py)), (float(nx), float(ny))
+        for x_id, s0, s1, _d, sd, _rec in ms.found:
+            g = geometry.at(i, x_id, float(sd))
+            depth = max(0.0, -g.signed_distance)
+            span = (float(s0), float(s1))
             if x_id < n_obs:
-                per[i].append(Contact(det.names[x_id], "obstacle", float(s0), float(s1),
-                                      depth, float(sd), point, normal))
+                per[i].append(Contact(det.names[x_id], "obstacle", *span, depth, float(sd),
+                                      g.point, g.mover_point, g.normal))
             else:
                 j = x_id - n_obs
-                per[i].append(Contact(tracks[j].name, "mover", float(s0), float(s1), depth,
-                                      float(sd), point, normal))
-                per[j].append(Contact(tracks[i].name, "mover", float(s0), float(s1), depth,
-                                      float(sd), point, (-normal[0] + 0.0, -normal[1] + 0.0)))
+                per[i].append(Contact(tracks[j].name, "mover", *span, depth, float(sd),
+                                      g.point, g.mover_point, g.normal))
+                # seen from the other mover: the roles of the points swap
+                flipped = (-g.normal[0] + 0.0, -g.normal[1] + 0.0)
+                per[j].append(Contact(tracks[i].name, "mover", *span, depth, float(sd),
+                                      g.mover_point, g.point, flipped))
     return per
+
+
+def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
+    """The probe's best distance; exact when it is the deepest point of a contact."""
+    best = ms.probe.best
+    if not (ms.has_others and math.isfinite(best[0])):
+        return Clearance(None, None, None)
+    d, s, with_ = float(best[0]), float(best[1]), det.names[best[2]]
+    for c in contacts:
+        # the contact's depth is exact there; the probe's value carries pymunk's nudges
+        if c.s_max_depth == s and c.with_ == with_ and c.max_depth > 0.0:
+            d = -c.max_depth
+    return Clearance(d, s, with_)
 
 
 def detect(tracks, checked, obstacles, scene=None) -> tuple[MoverCollision, ...]:
@@ -176,15 +222,11 @@ def detect(tracks, checked, obstacles, scene=None) -> tuple[MoverCollision, ...]
         scene = build(tracks, checked, obstacles, (), (0.0, 0.0))
     det = Detector(tracks, checked, scene, [o.name for o in obstacles])
     searches = det.run()
-    per = _contacts_per_mover(det, tracks, searches)
+    per = _contacts_per_mover(det, tracks, searches, _ContactGeometry(det, checked, scene))
     out = []
     for i, (t, ms) in enumerate(zip(tracks, searches, strict=True)):
         cs = tuple(sorted(per[i], key=lambda c: (c.s_start, c.s_end, c.kind, c.with_)))
-        best = ms.probe.best
-        if ms.has_others and math.isfinite(best[0]):
-            clear = Clearance(float(best[0]), float(best[1]), det.names[best[2]])
-        else:
-            clear = Clearance(None, None, None)
+        clear = _clearance(det, ms, cs)
         out.append(MoverCollision(
             name=t.name,
             collided=bool(cs),

@@ -51,9 +51,20 @@ class Track:
 class Contact:
     """One contact interval of a mover with one obstacle or other mover.
 
-    ``point`` and ``normal`` are in world coordinates at ``s_max_depth``; the
-    normal points from the mover to the other. ``max_depth >= 0`` is the depth
-    of the deepest overlap of a pair of convex pieces.
+    The mover overlaps the other for ``s`` in ``[s_start, s_end]``, deepest at
+    ``s_max_depth``. There, in world coordinates, for the deepest-overlapping
+    pair of convex pieces (one of the mover's, one of the other's):
+
+    * ``point`` lies on the boundary of the other's piece,
+    * ``mover_point`` on the boundary of the mover's piece,
+    * ``normal`` is the unit vector from the mover into the other along which
+      the depth is measured: moving the mover by ``−max_depth·normal`` makes
+      the two pieces just touch, and no shorter translation separates them;
+    * ``max_depth = (mover_point − point)·normal = |mover_point − point| >= 0``.
+
+    For a body of one convex piece (boxes, circles, segments, ellipses, convex
+    polygons) the piece's boundary is the body's; a concave body is split into
+    convex pieces, and a point may then lie on a cut inside it.
     """
 
     with_: str
@@ -63,6 +74,7 @@ class Contact:
     max_depth: float
     s_max_depth: float
     point: tuple[float, float]
+    mover_point: tuple[float, float]
     normal: tuple[float, float]
 
 
