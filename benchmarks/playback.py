@@ -5,7 +5,7 @@ median of several repeats.
 
 (1) Poses per second of :func:`shapemotion.sim.play` (detection; no props)
     against a plain loop of ``Space.shape_query`` over the same poses, in the
-    same space, when nothing is near the path. Target: ratio >= 0.5.
+    same space, when nothing is near the path. Target: ratio >= 0.7.
 (2) Time of ``play`` with 10, 100, 1,000 and 10,000 obstacles scattered away
     from the path plus a few near it. Target: 10,000 / 10 <= 3.
 """
@@ -88,7 +88,7 @@ def throughput(samples: int = 50_000, repeats: int = 9) -> None:
           f"clearance {m.clearance.min:.4f}; medians of {repeats}")
     print(f"    plain shape_query loop: {samples / b:,.0f} poses/s ({b * 1e3:.1f} ms)")
     print(f"    play():                 {samples / o:,.0f} poses/s ({o * 1e3:.1f} ms)")
-    print(f"    ratio {b / o:.2f} (target >= 0.5)")
+    print(f"    ratio {b / o:.2f} (target >= 0.7)")
 
 
 def scaling(samples: int = 5_000, repeats: int = 5) -> None:

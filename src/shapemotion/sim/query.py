@@ -45,6 +45,33 @@ NUDGE = 1e-8
 _SYMMETRY_NUDGES = (1e-9, 1e-7, 1e-5)
 
 
+def _pose_setter(body: pymunk.Body):
+    """``place(x, y, θ)`` for a body, as ``body.position = ...; body.angle = ...`` does.
+
+    pymunk's property setters go through a Python ``__setattr__`` mixin and an
+    assert before the same two chipmunk calls; in the hot loop of
+    :meth:`Querier.sweep` that is a third of the time of the query itself. The
+    chipmunk functions are called directly when pymunk exposes them.
+    """
+    try:
+        from pymunk._chipmunk import lib
+
+        handle = body._body
+        set_position, set_angle = lib.cpBodySetPosition, lib.cpBodySetAngle
+    except (ImportError, AttributeError):  # pragma: no cover - another pymunk layout
+        def place(x, y, th):
+            body.position = (x, y)
+            body.angle = th
+
+        return place
+
+    def place(x, y, th):
+        set_position(handle, (x, y))
+        set_angle(handle, th)
+
+    return place
+
+
 def turned(v: np.ndarray, angle: float) -> list[tuple[float, float]]:
     """Vertices ``v`` (K, 2) turned by ``angle`` about the origin, as pymunk wants them."""
     c, s = math.cos(angle), math.sin(angle)
@@ -172,6 +199,7 @@ class Querier:
         """
         body, shapes = self.copy_bodies[0], self.copy_shapes[0]
         shape_query = self.space.shape_query
+        place = _pose_setter(body)
         out = [None] * len(poses)
         cur = self.radius[0]
         for k, (x, y, th) in enumerate(poses):
@@ -180,8 +208,7 @@ class Querier:
                 for sh in shapes:
                     sh.unsafe_set_radius(rad)
                 cur = rad
-            body.position = (x, y)
-            body.angle = th
+            place(x, y, th)
             found = None
             for sh in shapes:
                 hits = shape_query(sh)
