@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from shapemotion.sim.bound import MIN_STEP, path_bound, subdivide
 from shapemotion.sim.refine import MoverSearch
@@ -19,7 +20,7 @@ __all__ = ["GOLDEN_TOL", "S_TOL", "contact_runs"]
 
 #: Contact boundaries are located to this width in s (well within 1e-6).
 S_TOL = 2.5e-7
-#: The deepest point of a contact is polished to this width in s.
+#: The deepest point of a contact is located to about this width in s.
 GOLDEN_TOL = 1e-7
 
 
@@ -99,7 +100,7 @@ def _pair_path_bound(ms: MoverSearch, x_id: int, lo: np.ndarray, hi: np.ndarray)
 
 
 def _deepest(ms: MoverSearch, x_id, run, steps, s_lo, s_hi, tol):
-    """Branch and bound on the sampled run, then a golden-section polish around the best.
+    """Branch and bound on the sampled run, then a 1-D polish around the best point.
 
     ``run`` are ``(s, d)`` of the run's points, ``steps`` the pair's motion
     bounds between them. Returns ``(d, s, record)`` of the deepest evaluation.
@@ -146,25 +147,19 @@ def _deepest(ms: MoverSearch, x_id, run, steps, s_lo, s_hi, tol):
     depth(ss[k])  # its record (point, normal)
     a = max(ss[k - 1] if k > 0 else ss[k], s_lo)
     b = min(ss[k + 1] if k + 1 < len(ss) else ss[k], s_hi)
-    _golden(depth, a, b)
+    _polish(depth, a, b)
     if best[1] is None:  # pragma: no cover - the run's own points are contacts
         best[:] = [dd[k], ss[k], None]
     return best[0], best[1], best[2]
 
 
-def _golden(f, a: float, b: float) -> None:
-    """Golden-section search of f on [a, b] to GOLDEN_TOL (f records its own best)."""
+def _polish(f, a: float, b: float) -> None:
+    """Minimise f on [a, b] to about GOLDEN_TOL in s (f records its own best).
+
+    scipy's bounded Brent method (golden sections with parabolic steps) needs
+    fewer evaluations than plain golden sections for the smooth depth near its
+    peak; each evaluation is a pymunk query, so that is what counts.
+    """
     if b - a <= GOLDEN_TOL:
         return
-    phi = (math.sqrt(5.0) - 1.0) / 2.0
-    c, e = b - phi * (b - a), a + phi * (b - a)
-    fc, fe = f(c), f(e)
-    while b - a > GOLDEN_TOL:
-        if fc <= fe:
-            b, e, fe = e, c, fc
-            c = b - phi * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, e, fe
-            e = a + phi * (b - a)
-            fe = f(e)
+    minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": 0.5 * GOLDEN_TOL})
