@@ -134,11 +134,14 @@ def _minkowski_depth(P, Q):
     return shapely.MultiPoint(diff).convex_hull.exterior.distance(shapely.Point(0.0, 0.0))
 
 
-points = st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1)), min_size=3, max_size=8)
+# coordinates on a 1e-6 grid: GEOS's convex hull (the second method) misjudges
+# orientations of points 1e-150 apart, which is no test of the code under test
+coord = st.floats(-1, 1).map(lambda v: round(v, 6))
+points = st.lists(st.tuples(coord, coord), min_size=3, max_size=8)
 
 
 @settings(max_examples=80, deadline=None)
-@given(a=points, b=points, shift=st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5)))
+@given(a=points, b=points, shift=st.tuples(coord, coord))
 def test_random_polygon_overlaps_match_shapely(a, b, shift):
     P, Q = _convex(a), _convex(b)
     if P is None or Q is None:
@@ -161,8 +164,8 @@ def test_random_polygon_overlaps_match_shapely(a, b, shift):
 
 
 @settings(max_examples=80, deadline=None)
-@given(a=points, c=st.tuples(st.floats(-1, 1), st.floats(-1, 1)),
-       d=st.tuples(st.floats(-1, 1), st.floats(-1, 1)), r=st.floats(0.0, 0.5),
+@given(a=points, c=st.tuples(coord, coord),
+       d=st.tuples(coord, coord), r=st.floats(0.0, 0.5),
        point_core=st.booleans())
 def test_random_capsule_and_circle_overlaps(a, c, d, r, point_core):
     P = _convex(a)

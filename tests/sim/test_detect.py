@@ -180,3 +180,11 @@ def test_straight_translation_past_circle_matches_analytic(x0, y0, x1, y1, r, sa
     # the clearance is the same gap (negative: a depth), exact to the tolerance
     if gap > 0:
         assert gap - 1e-7 <= m.clearance.min <= gap + TOL
+
+
+def test_union_length_counts_overlaps_once():
+    # [0, 0.5] ∪ [0.25, 1] = [0, 1], plus [2, 2.5] and [2.1, 2.2] inside it: 1.5
+    from shapemotion.sim.detect import union_length
+
+    assert union_length([(2.0, 2.5), (0.25, 1.0), (0.0, 0.5), (2.1, 2.2)]) == 1.5
+    assert union_length([]) == 0.0

@@ -38,3 +38,15 @@ def test_one_query_per_sample_when_nothing_is_near():
     assert not m.collided
     assert 2001 <= m.queries <= 2001 + 1000
     assert 4.25 - 1e-7 <= m.clearance.min <= 4.25 + TOL
+
+
+def test_symmetric_overlap_gets_a_normal():
+    # The square centred on a box of the same size: chipmunk's EPA gives a zero normal
+    # for this symmetric pair, so the query is repeated at a nudged pose. Any way out
+    # is a full side: depth 0.5, along an axis.
+    t = square("sq", (1.0, 2.0, 0), (1.0, 2.0, 0), samples=2)
+    m = pb.play([t], [obstacle("box", model.Box((0.5, 0.5), center=(1.0, 2.0)))]).movers[0]
+    (c,) = m.contacts
+    assert c.max_depth == pytest.approx(0.5, abs=1e-12)
+    assert sorted(abs(v) for v in c.normal) == [0.0, 1.0]
+    assert m.clearance.min == -c.max_depth

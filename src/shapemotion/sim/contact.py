@@ -59,8 +59,9 @@ def _edge_normals(v: np.ndarray) -> np.ndarray:
     if len(v) == 1:
         return np.zeros((0, 2))
     e = (np.roll(v, -1, axis=0) - v) if len(v) >= 3 else (v[1:] - v[:1])
-    n = np.column_stack([e[:, 1], -e[:, 0]])
-    n = n / np.hypot(n[:, 0], n[:, 1])[:, None]
+    length = np.hypot(e[:, 0], e[:, 1])
+    keep = length > _SUPPORT_RTOL * (float(np.abs(v).max()) + 1.0)  # repeated vertices
+    n = np.column_stack([e[keep, 1], -e[keep, 0]]) / length[keep, None]
     return n if len(v) >= 3 else np.concatenate([n, -n])
 
 

@@ -202,16 +202,22 @@ def _contacts_per_mover(det: Detector, tracks, searches, geometry) -> list[list[
 
 
 def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
-    """The probe's best distance; exact when it is the deepest point of a contact."""
+    """The probe's best distance, or, for a mover in contact, its deepest contact.
+
+    Both searches are certified to the tolerance; the deepest contact's depth is
+    exact at its parameter, while the probe's values carry pymunk's nudges
+    (``NUDGE``, symmetric-overlap nudges). So ``clearance.min == −max_depth``
+    whenever the mover collides, unless the probe saw an overlap deeper by more
+    than the tolerance (which the guarantee rules out).
+    """
     best = ms.probe.best
     if not (ms.has_others and math.isfinite(best[0])):
         return Clearance(None, None, None)
-    d, s, with_ = float(best[0]), float(best[1]), det.names[best[2]]
-    for c in contacts:
-        # the contact's depth is exact there; the probe's value carries pymunk's nudges
-        if c.s_max_depth == s and c.with_ == with_ and c.max_depth > 0.0:
-            d = -c.max_depth
-    return Clearance(d, s, with_)
+    deepest = max(contacts, key=lambda c: c.max_depth, default=None)
+    if (deepest is not None and deepest.max_depth > 0.0
+            and -float(best[0]) <= deepest.max_depth + ms.tolerance):
+        return Clearance(-deepest.max_depth, deepest.s_max_depth, deepest.with_)
+    return Clearance(float(best[0]), float(best[1]), det.names[best[2]])
 
 
 def detect(tracks, checked, obstacles, scene=None) -> tuple[MoverCollision, ...]:
