@@ -34,7 +34,7 @@ from shapemotion import model
 from shapemotion.sim.bound import path_bound
 from shapemotion.sim.checks import check_limits, check_track
 from shapemotion.sim.culling import CULL_MIN, near_obstacles
-from shapemotion.sim.detect import detect, detect_contacts
+from shapemotion.sim.detect import detect_contacts, run_detection
 from shapemotion.sim.props import physics_steps, simulate, simulate_props
 from shapemotion.sim.records import (
     Clearance,
@@ -112,7 +112,7 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     # one space for both passes: building 10,000 static shapes costs more than
     # detecting among them
     scene = build(tracks, checked, obstacles, (), (0.0, 0.0))
-    movers = detect(tracks, checked, obstacles, scene)
+    movers = run_detection(tracks, checked, obstacles, scene)
     prop_results, steps = simulate(tracks, checked, obstacles, props, playback, observer,
                                    scene)
     return PlaybackResult(movers=movers, props=prop_results, steps=steps)

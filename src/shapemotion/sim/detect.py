@@ -28,7 +28,7 @@ from shapemotion.sim.records import Clearance, Contact, MoverCollision, Scene, T
 from shapemotion.sim.refine import MoverSearch
 from shapemotion.sim.space import build
 
-__all__ = ["Detector", "detect", "detect_contacts"]
+__all__ = ["Detector", "detect_contacts", "run_detection"]
 
 
 class Detector:
@@ -144,7 +144,7 @@ def detect_contacts(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle]
     """
     tracks = list(tracks)
     check_limits(tracks, obstacles)
-    return detect(tracks, [check_track(t) for t in tracks], obstacles, scene)
+    return run_detection(tracks, [check_track(t) for t in tracks], obstacles, scene)
 
 
 class _ContactGeometry:
@@ -220,7 +220,7 @@ def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
     return Clearance(float(best[0]), float(best[1]), det.names[best[2]])
 
 
-def detect(tracks, checked, obstacles, scene=None) -> tuple[MoverCollision, ...]:
+def run_detection(tracks, checked, obstacles, scene=None) -> tuple[MoverCollision, ...]:
     """:func:`detect_contacts` for tracks already checked, in ``scene`` if given."""
     if not tracks:
         return ()
