@@ -123,7 +123,7 @@ def check_workers(workers, default: int | None = None) -> int:
     if workers is None:
         return default if default is not None else (os.cpu_count() or 1)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"--workers: must be an integer >= 1, got {workers!r}")
+        raise InputError(f"workers: must be an integer >= 1, got {workers!r}")
     return workers
 
 
@@ -265,7 +265,7 @@ def _import_distributed():
         import distributed
     except ImportError as exc:
         raise MissingExtraError(
-            "--dask: needs the 'distributed' package: pip install 'shapemotion[dask]'"
+            "dask: needs the 'distributed' package: pip install 'shapemotion[dask]'"
         ) from exc
     return distributed
 
@@ -298,16 +298,16 @@ def _connect(distributed, address: str):
         except RuntimeError:  # no loop in this thread (the CLI): probe first
             asyncio.run(_probe(address))
     except (ValueError, TypeError) as exc:
-        raise InputError(f"--dask: not a usable scheduler address: {address!r}: "
+        raise InputError(f"dask: not a usable scheduler address: {address!r}: "
                          f"{_one_line(exc)} (expected e.g. tcp://127.0.0.1:8786)") from None
     except (OSError, TimeoutError) as exc:
-        raise InputError(f"--dask: cannot connect to {address!r} within "
+        raise InputError(f"dask: cannot connect to {address!r} within "
                          f"{CONNECT_TIMEOUT_S} s: {_one_line(exc)}") from None
     try:
         client = distributed.Client(address, set_as_default=False,
                                     timeout=f"{CONNECT_TIMEOUT_S}s")
     except (OSError, TimeoutError, ValueError) as exc:  # the scheduler went away meanwhile
-        raise InputError(f"--dask: cannot connect to {address!r} within "
+        raise InputError(f"dask: cannot connect to {address!r} within "
                          f"{CONNECT_TIMEOUT_S} s: {_one_line(exc)}") from None
     return client
 
@@ -425,7 +425,7 @@ def executor_map(workers: int | None = None, dask=None) -> Iterator[Callable]:
     """
     if dask is not None:
         if workers is not None:
-            raise ValueError("--workers: not used with --dask (the cluster has its own workers)")
+            raise InputError("workers: not used with --dask (the cluster has its own workers)")
         with dask_client(dask) as client:
             def dask_map(func, iterable):
                 futures = client.map(func, list(iterable), pure=False)

@@ -18,14 +18,14 @@ def test_problem_variables_and_merging():
     assert p.names == ("weights[1]", "weights[2]")
     assert all(v.log and (v.lo, v.hi) == (0.1, 10.0) for v in p.variables)
     assert p.budget == 9 and p.objective == "swept_area"
-    # --vary replaces the table's vary; the other options replace single keys.
+    # vary replaces the table's vary; the other options replace single keys.
     q = opt.problem_from(sc, vary=["e=0.05:1", "poses[1].y=8:18", "poses[1].theta=-30:30"],
                          objective="path_length", clearance="0.25", budget="30", seed="4")
     assert q.names == ("e", "poses[1].y", "poses[1].theta")
     assert q.variables[2].lo == pytest.approx(-math.pi / 6)
     assert (q.objective, q.clearance, q.budget, q.seed) == ("path_length", 0.25, 30, 4)
     assert q.settings.objective == "path_length" and q.settings.e == (0.05, 1.0)
-    # No [optimize] table: --vary is enough.
+    # No [optimize] table: vary is enough.
     bare = scenario([(0, 0, 0), (10, 4, 0)])
     assert opt.problem_from(bare, vary="weights").names == ("weights[1]",)
     # The first weight is held at 1: weights are normalised by it.
@@ -53,20 +53,20 @@ def test_bad_vary_strings(vary, needle):
     with pytest.raises(ValueError) as info:
         opt.parse_vary([vary])
     msg = str(info.value)
-    assert msg.startswith("--vary: ") and needle in msg and repr(vary) in msg
+    assert msg.startswith("vary: ") and needle in msg and repr(vary) in msg
     assert "\n" not in msg
 
 
 @pytest.mark.parametrize(("kw", "option", "value"), [
-    ({"vary": ["poses[5].y=0:1"]}, "--vary", "poses[5]"),
-    ({"vary": ["weights", "weights=1:2"]}, "--vary", "'weights'"),
-    ({"objective": "area"}, "--objective", "'area'"),
-    ({"clearance": "-1"}, "--clearance", "'-1'"),
-    ({"clearance": "wide"}, "--clearance", "'wide'"),
-    ({"budget": "0"}, "--budget", "'0'"),
-    ({"budget": "1.5"}, "--budget", "'1.5'"),
-    ({"seed": "-3"}, "--seed", "'-3'"),
-    ({"mover": "box"}, "--mover", "'box'"),
+    ({"vary": ["poses[5].y=0:1"]}, "vary", "poses[5]"),
+    ({"vary": ["weights", "weights=1:2"]}, "vary", "'weights'"),
+    ({"objective": "area"}, "objective", "'area'"),
+    ({"clearance": "-1"}, "clearance", "'-1'"),
+    ({"clearance": "wide"}, "clearance", "'wide'"),
+    ({"budget": "0"}, "budget", "'0'"),
+    ({"budget": "1.5"}, "budget", "'1.5'"),
+    ({"seed": "-3"}, "seed", "'-3'"),
+    ({"mover": "box"}, "mover", "'box'"),
 ])
 def test_bad_options_name_the_option_and_value(kw, option, value):
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": True})
@@ -78,12 +78,12 @@ def test_bad_options_name_the_option_and_value(kw, option, value):
 
 def test_nothing_to_vary():
     bare = scenario([(0, 0, 0), (10, 4, 0)])
-    with pytest.raises(ValueError, match=r"^--vary: nothing to vary"):
+    with pytest.raises(ValueError, match=r"^vary: nothing to vary"):
         opt.problem_from(bare)
     one = scenario_from_dict({"name": "t", "movers": [
         {"name": "a", "body": PLANK, "poses": [[0, 0, 0], [1, 0, 0]]},
         {"name": "b", "body": PLANK, "poses": [[0, 5, 0], [1, 5, 0]]}]})
-    with pytest.raises(ValueError, match=r"^--mover: required"):
+    with pytest.raises(ValueError, match=r"^mover: required"):
         opt.problem_from(one, vary="weights")
 
 
@@ -127,7 +127,7 @@ def test_weight_ranges_beyond_the_supported_ratio_are_refused_when_parsed():
     from shapemotion.model import LIMITS
 
     assert LIMITS["weight_ratio"] == 1e4
-    with pytest.raises(LimitError, match=r"^--vary: weights=1e-06:1e\+06 lets weights differ "
+    with pytest.raises(LimitError, match=r"^vary: weights=1e-06:1e\+06 lets weights differ "
                                          r"by a factor of 1e\+12 .* supported ratio of 10000"):
         opt.parse_vary(["weights=1e-6:1e6"])
     # The ratio is max(hi, 1) / min(lo, 1): 0.01:100 reaches 1e4 exactly (allowed) ...
@@ -139,5 +139,5 @@ def test_weight_ranges_beyond_the_supported_ratio_are_refused_when_parsed():
             opt.parse_vary([bad])
     # The same limit for a range from the [optimize] table.
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": [1e-3, 1e3]})
-    with pytest.raises(LimitError, match=r"^--vary: weights=0.001:1000 lets weights differ"):
+    with pytest.raises(LimitError, match=r"^vary: weights=0.001:1000 lets weights differ"):
         opt.problem_from(sc)

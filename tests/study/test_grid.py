@@ -27,8 +27,8 @@ def test_grid_is_the_full_product_in_order():
 
 def test_several_movers_need_the_varied_one_named():
     """Issue 13 item 11: compare agrees with [study], which needs `mover` with several
-    movers; it no longer varies every mover at once when --mover is left out."""
-    with pytest.raises(ValueError, match=r"^--mover: required: the scenario has several "
+    movers; it no longer varies every mover at once when mover is left out."""
+    with pytest.raises(ValueError, match=r"^mover: required: the scenario has several "
                                          r"movers \(a, b\)"):
         study.grid_points(PAIR, e=(0.5,))
     one = study.grid_points(PAIR, e=(0.5, 1.0), weights=((1, 2, 1),), mover="b")
@@ -60,14 +60,14 @@ def test_grid_from_the_study_table_and_command_line_wins():
 
 @pytest.mark.parametrize("kwargs, fragment", [
     ({}, "nothing to compare"),
-    ({"e": (0.1,), "weights": ((1, 1),)}, "--weights[0]: mover 'bar' has 3 control poses, "
+    ({"e": (0.1,), "weights": ((1, 1),)}, "weights[0]: mover 'bar' has 3 control poses, "
                                           "got 2 weights"),
-    ({"e": (0.1, 1.5)}, "--e[1]: must be in (0, 1]"),
-    ({"e": (0.1, 0.1)}, "--e: lists 0.1 twice"),
-    ({"weights": ((1, 1, 1), (1, 0, 1))}, "--weights[1][1]: must be > 0"),
-    ({"weights": ((1, 1, 1), (1, 1, 1))}, "--weights: lists [1.0, 1.0, 1.0] twice"),
-    ({"e": (0.5,), "frames": ("start", "sideways")}, "--frame[1]: must be one of start, world"),
-    ({"e": (0.5,), "mover": "nobody"}, "--mover: no mover named 'nobody' (movers: bar)"),
+    ({"e": (0.1, 1.5)}, "e[1]: must be in (0, 1]"),
+    ({"e": (0.1, 0.1)}, "e: lists 0.1 twice"),
+    ({"weights": ((1, 1, 1), (1, 0, 1))}, "weights[1][1]: must be > 0"),
+    ({"weights": ((1, 1, 1), (1, 1, 1))}, "weights: lists [1.0, 1.0, 1.0] twice"),
+    ({"e": (0.5,), "frames": ("start", "sideways")}, "frames[1]: must be one of start, world"),
+    ({"e": (0.5,), "mover": "nobody"}, "mover: no mover named 'nobody' (movers: bar)"),
 ])
 def test_grid_errors_name_the_option(kwargs, fragment):
     with pytest.raises(ValueError) as info:

@@ -80,7 +80,7 @@ def test_resume_refuses_results_of_another_scenario(tmp_path):
     grid = {"e": (1.0,), "weights": ((1, 1, 1),)}
     study.compare(TINY, out=tmp_path, workers=1, progress=False, png=False, **grid)
     moved = TINY.replace(obstacles=(Obstacle("post", Circle(center=(4.0, 5.0), radius=0.3)),))
-    with pytest.raises(ValueError, match=r"--resume: .*compare.csv was written for another"):
+    with pytest.raises(ValueError, match=r"resume: .*compare.csv was written for another"):
         study.compare(moved, out=tmp_path, workers=1, progress=False, png=False, resume=True,
                       **grid)
 
@@ -88,8 +88,8 @@ def test_resume_refuses_results_of_another_scenario(tmp_path):
 def test_resume_refuses_rows_made_varying_another_mover(tmp_path):
     study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
                   mover="a")
-    with pytest.raises(ValueError, match="written varying --mover a, this study varies "
-                                         "--mover b"):
+    with pytest.raises(ValueError, match="written varying mover a, this study varies "
+                                         "mover b"):
         study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
                       mover="b", resume=True)
     again = study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),

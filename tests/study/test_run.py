@@ -132,7 +132,7 @@ def test_dask_in_process_cluster_agrees(baseline):
 
 def test_bad_executor_arguments():
     points = study.grid_points(TINY, e=(1.0,))
-    with pytest.raises(ValueError, match="--workers: must be an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match="workers: must be an integer >= 1, got 0"):
         study.run_study(TINY, points, workers=0)
-    with pytest.raises(ValueError, match="--workers: not used with --dask"):
+    with pytest.raises(ValueError, match="workers: not used with --dask"):
         study.run_study(TINY, points, workers=2, dask="tcp://127.0.0.1:1")

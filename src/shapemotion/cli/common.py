@@ -16,6 +16,7 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 #: ``overrides.NAME`` (from :class:`~shapemotion.model.Overrides`) maps the same way.
 OPTIONS = {
     "control": "--poses", "keyframes": "--poses", "output": "-o", "out": "--out",
+    "frames": "--frame",
     **{name: f"--{name}" for name in (
         "e", "weights", "frame", "mover", "samples", "tolerance", "workers", "dask",
         "vary", "objective", "clearance", "budget", "seed", "resume", "frames", "fps",

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shapemotion.errors import InputError
 from shapemotion.geometry.validity import AREA_RTOL, as_point, points, validate_polygon
 from shapemotion.motion.poses import as_points
 
@@ -77,14 +78,14 @@ def polygon_moments(vertices) -> tuple[float, np.ndarray, np.ndarray]:
     """
     v = points(vertices, "vertices")
     if len(v) < 3:
-        raise ValueError(f"vertices: a polygon needs at least 3 vertices, got {len(v)}")
+        raise InputError(f"vertices: a polygon needs at least 3 vertices, got {len(v)}")
     # Pass 1 about the vertex mean finds the centroid; pass 2 about the centroid
     # gets the second moments without the cancellation of ∫x²/A − cx².
     origin = v.mean(axis=0)
     s, sx, sy, *_ = _raw_moments(v - origin)
     size = float(np.max(np.ptp(v, axis=0)))
     if not abs(s) > AREA_RTOL * size * size:
-        raise ValueError("vertices: zero area")
+        raise InputError("vertices: zero area")
     centroid = origin + np.array([sx, sy]) / s
     s, sx, sy, sxx, sxy, syy = _raw_moments(v - centroid)
     # Dividing by the signed area makes the winding irrelevant.
@@ -207,7 +208,7 @@ def inertia_ellipse(vertices) -> InertiaEllipse:
         pcov = polygon_moments(to_principal(v, frame))[2]
         lmax, lmin = float(pcov[0, 0]), float(pcov[1, 1])
     if not lmin > 0:
-        raise ValueError(f"vertices: degenerate second moments (λmin = {lmin})")
+        raise InputError(f"vertices: degenerate second moments (λmin = {lmin})")
     a, b = 2.0 * math.sqrt(lmax), 2.0 * math.sqrt(lmin)
     return InertiaEllipse(area, c, a, b, b / a, angle)
 
@@ -232,6 +233,6 @@ def radius_max(vertices, center=(0.0, 0.0)) -> float:
     """
     p = as_points(vertices, "vertices")
     if len(p) == 0:
-        raise ValueError("vertices: expected at least one point, got none")
+        raise InputError("vertices: expected at least one point, got none")
     c = as_point(center)
     return float(np.max(np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])))

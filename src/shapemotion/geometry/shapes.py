@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shapemotion._validate import number
+from shapemotion.errors import InputError
 from shapemotion.geometry.convex import convex_pieces, is_convex
 from shapemotion.geometry.moments import InertiaEllipse, inertia_ellipse, to_principal
 from shapemotion.geometry.validity import as_point, validate_polygon
@@ -65,10 +66,10 @@ def _place(local: np.ndarray, center, angle) -> np.ndarray:
 
 def _segments(segments, name: str = "segments") -> int:
     if isinstance(segments, bool) or not isinstance(segments, int | np.integer):
-        raise ValueError(f"{name}: must be an integer, got {segments!r}")
+        raise InputError(f"{name}: must be an integer, got {segments!r}")
     n = int(segments)
     if not 3 <= n <= LIMITS["segments"]:
-        raise ValueError(f"{name}: must be in [3, {LIMITS['segments']}], got {n}")
+        raise InputError(f"{name}: must be in [3, {LIMITS['segments']}], got {n}")
     return n
 
 
@@ -188,7 +189,7 @@ class _Kind:
 
 def _box_outline(shape: Box, segments: int) -> np.ndarray:
     if len(shape.size) != 2:
-        raise ValueError(f"Box.size: expected (w, h), got {shape.size!r}")
+        raise InputError(f"Box.size: expected (w, h), got {shape.size!r}")
     return box_vertices(shape.size[0], shape.size[1], shape.center, shape.angle)
 
 
@@ -208,7 +209,7 @@ def _circle_outline(shape: Circle, segments: int) -> np.ndarray:
 def _segment_outline(shape: Segment, segments: int) -> np.ndarray:
     r = number(shape.radius, "Segment.radius")
     if not r > 0:
-        raise ValueError(f"Segment.radius: must be > 0 for an outline (no area), got {r}")
+        raise InputError(f"Segment.radius: must be > 0 for an outline (no area), got {r}")
     return _capsule(shape.a, shape.b, r, _segments(segments))
 
 
@@ -265,7 +266,7 @@ def _segment_pymunk(shape: Segment, body) -> list:
 def _segment_radius(shape: Segment) -> float:
     r = number(shape.radius, "Segment.radius")
     if r < 0:
-        raise ValueError(f"Segment.radius: must be finite and >= 0, got {shape.radius!r}")
+        raise InputError(f"Segment.radius: must be finite and >= 0, got {shape.radius!r}")
     return r
 
 

@@ -12,6 +12,7 @@ import math
 import numpy as np
 import shapely
 
+from shapemotion.errors import InputError
 from shapemotion.motion.poses import as_points
 
 __all__ = [
@@ -37,9 +38,9 @@ def as_point(value, name: str = "center") -> np.ndarray:
     try:
         c = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected (x, y), got {value!r}") from exc
+        raise InputError(f"{name}: expected (x, y), got {value!r}") from exc
     if c.shape != (2,) or not np.all(np.isfinite(c)):
-        raise ValueError(f"{name}: expected two finite numbers (x, y), got {value!r}")
+        raise InputError(f"{name}: expected two finite numbers (x, y), got {value!r}")
     return c
 
 
@@ -149,12 +150,12 @@ def validate_polygon(vertices, name: str = "vertices") -> np.ndarray:
     >>> validate_polygon([(0, 0), (1, 1), (1, 0), (0, 1)])
     Traceback (most recent call last):
     ...
-    ValueError: vertices: self-intersecting (edge 0-1 crosses edge 2-3)
+    shapemotion.errors.InputError: vertices: self-intersecting (edge 0-1 crosses edge 2-3)
     """
     v = points(vertices, name)
     m = len(v)
     if m < 3:
-        raise ValueError(f"{name}: a polygon needs at least 3 vertices, got {m}")
+        raise InputError(f"{name}: a polygon needs at least 3 vertices, got {m}")
 
     # Repeated vertices, consecutive or not: sort the rows (stably) and compare
     # neighbours; report the earliest index that repeats an earlier vertex.
@@ -164,7 +165,7 @@ def validate_polygon(vertices, name: str = "vertices") -> np.ndarray:
     if same.any():
         distinct = m - int(same.sum())
         if distinct < 3:
-            raise ValueError(
+            raise InputError(
                 f"{name}: a polygon needs at least 3 distinct vertices, got {distinct}"
             )
         run_start = np.maximum.accumulate(np.where(np.r_[True, ~same], np.arange(m), 0))
@@ -172,7 +173,7 @@ def validate_polygon(vertices, name: str = "vertices") -> np.ndarray:
         j_all = order[dup]
         k = int(np.argmin(j_all))
         j, i = int(j_all[k]), int(order[run_start[dup[k]]])
-        raise ValueError(f"{name}[{j}]: repeats vertex {i} {_fmt(v[i])}")
+        raise InputError(f"{name}[{j}]: repeats vertex {i} {_fmt(v[i])}")
 
     area = shoelace(v)
     size = float(np.max(np.ptp(v, axis=0)))
@@ -180,7 +181,7 @@ def validate_polygon(vertices, name: str = "vertices") -> np.ndarray:
         # A balanced bow-tie also has zero signed area: name its crossing instead.
         if not _collinear(v, size):
             _check_simple(v, name)
-        raise ValueError(f"{name}: zero area")
+        raise InputError(f"{name}: zero area")
 
     _check_simple(v, name)
     if area < 0:
@@ -229,7 +230,7 @@ def _check_simple(v: np.ndarray, name: str) -> None:
     if fold.any():
         i = int(np.flatnonzero(fold)[0])
         a, b = (i - 1) % m, (i + 1) % m
-        raise ValueError(f"{name}: self-intersecting (edge {a}-{i} folds back onto edge {i}-{b})")
+        raise InputError(f"{name}: self-intersecting (edge {a}-{i} folds back onto edge {i}-{b})")
     if shapely.is_simple(shapely.linearrings(v)):
         return
     # Not simple: find the first offending pair of edges for the message.
@@ -257,7 +258,7 @@ def _check_simple(v: np.ndarray, name: str) -> None:
             how = "touches"
         else:
             how = "overlaps"
-        raise ValueError(
+        raise InputError(
             f"{name}: self-intersecting (edge {ei}-{(ei + 1) % m} {how} edge {ej}-{(ej + 1) % m})"
         )
     # Adjacent edges meeting in more than their shared vertex (an exact fold
@@ -266,9 +267,9 @@ def _check_simple(v: np.ndarray, name: str) -> None:
     dims = shapely.get_dimensions(shapely.intersection(segs, nxt))
     if (dims >= 1).any():
         i = int(np.flatnonzero(dims >= 1)[0])
-        raise ValueError(
+        raise InputError(
             f"{name}: self-intersecting (edge {i}-{(i + 1) % m} folds back onto "
             f"edge {(i + 1) % m}-{(i + 2) % m})"
         )
-    raise ValueError(f"{name}: self-intersecting")
+    raise InputError(f"{name}: self-intersecting")
 

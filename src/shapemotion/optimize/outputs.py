@@ -14,6 +14,7 @@ from pathlib import Path
 
 from shapemotion import executors
 from shapemotion._version import __version__
+from shapemotion.errors import InputError
 from shapemotion.model import Scenario
 from shapemotion.optimize.problem import Problem, problem_from
 from shapemotion.optimize.search import (
@@ -321,10 +322,10 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
     if problem is None:
         problem = problem_from(scenario)
     if problem.scenario.movers != scenario.movers:
-        raise ValueError("problem: was built from a different scenario")
+        raise InputError("problem: was built from a different scenario")
     out = check_out_dir(out)
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
-        raise ValueError(f"--workers: must be >= 1, got {workers!r}")
+        raise InputError(f"workers: must be >= 1, got {workers!r}")
     with executors.stop_signals() as guard:
         rec, stopped = _run_search(problem, workers, dask, progress)
         with guard.deferred():

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from shapemotion.errors import InputError
 from shapemotion.model import DEFAULTS, LIMITS, OBJECTIVES, Optimize, Scenario, VaryPose
 
 __all__ = ["Problem", "Variable", "check_weight_range", "parse_vary", "problem_from"]
@@ -139,7 +140,7 @@ class Problem:
         return replace(sc, movers=movers)
 
 
-def check_weight_range(lo: float, hi: float, option: str = "--vary") -> None:
+def check_weight_range(lo: float, hi: float, option: str = "vary") -> None:
     """Refuse a weight range whose weights may differ by more than the supported ratio.
 
     The first weight is held at 1 and the others move in ``[lo, hi]``, so two
@@ -165,19 +166,19 @@ def check_weight_range(lo: float, hi: float, option: str = "--vary") -> None:
 def _parse_range(text: str, option: str, whole: str) -> tuple[float, float]:
     parts = text.split(":")
     if len(parts) != 2:
-        raise ValueError(f"{option}: expected a range LO:HI, got {whole!r}")
+        raise InputError(f"{option}: expected a range LO:HI, got {whole!r}")
     try:
         lo, hi = (float(p) for p in parts)
     except ValueError:
-        raise ValueError(f"{option}: expected numbers in LO:HI, got {whole!r}") from None
+        raise InputError(f"{option}: expected numbers in LO:HI, got {whole!r}") from None
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise ValueError(f"{option}: the range must be finite, got {whole!r}")
+        raise InputError(f"{option}: the range must be finite, got {whole!r}")
     if not lo < hi:
-        raise ValueError(f"{option}: need LO < HI, got {whole!r}")
+        raise InputError(f"{option}: need LO < HI, got {whole!r}")
     return lo, hi
 
 
-def parse_vary(items, option: str = "--vary") -> Optimize:
+def parse_vary(items, option: str = "vary") -> Optimize:
     """Parse ``--vary`` strings into the ``vary`` part of an :class:`Optimize`.
 
     Accepted forms (one per string; repeat the option for more):
@@ -203,43 +204,43 @@ def parse_vary(items, option: str = "--vary") -> Optimize:
     seen = set()
     for raw in items:
         if not isinstance(raw, str):
-            raise ValueError(f"{option}: expected a string, got {raw!r}")
+            raise InputError(f"{option}: expected a string, got {raw!r}")
         text = raw.strip().replace(" ", "")
         key, eq, value = text.partition("=")
         if key in seen:
-            raise ValueError(f"{option}: {key!r} is given twice (last: {raw!r})")
+            raise InputError(f"{option}: {key!r} is given twice (last: {raw!r})")
         if key == "weights":
             if eq:
                 weights = _parse_range(value, option, raw)
                 if not weights[0] > 0:
-                    raise ValueError(f"{option}: weights must be > 0, got {raw!r}")
+                    raise InputError(f"{option}: weights must be > 0, got {raw!r}")
                 check_weight_range(*weights, option)
             else:
                 weights = DEFAULTS["weight_range"]
         elif key == "e":
             if not eq:
-                raise ValueError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, "
+                raise InputError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, "
                                  f"got {raw!r}")
             e = _parse_range(value, option, raw)
             if not (e[0] > 0 and e[1] <= 1):
-                raise ValueError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), "
+                raise InputError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), "
                                  f"got {raw!r}")
         elif m := _POSE_KEY.fullmatch(key):
             if not eq:
-                raise ValueError(f"{option}: {key} needs a range, e.g. {key}=LO:HI, "
+                raise InputError(f"{option}: {key} needs a range, e.g. {key}=LO:HI, "
                                  f"got {raw!r}")
             lo, hi = _parse_range(value, option, raw)
             if m.group(2) == "theta":
                 lo, hi = math.radians(lo), math.radians(hi)
             poses.setdefault(int(m.group(1)), {})[m.group(2)] = (lo, hi)
         else:
-            raise ValueError(
+            raise InputError(
                 f"{option}: unknown variable {raw!r}; use weights, weights=LO:HI, e=LO:HI or "
                 f"poses[i].x|y|theta=LO:HI (theta in degrees)"
             )
         seen.add(key)
     if not seen:
-        raise ValueError(f"{option}: nothing to vary")
+        raise InputError(f"{option}: nothing to vary")
     vps = tuple(VaryPose(i, c.get("x"), c.get("y"), c.get("theta"))
                 for i, c in sorted(poses.items()))
     return Optimize(weights=weights, e=e, poses=vps)
@@ -247,24 +248,24 @@ def parse_vary(items, option: str = "--vary") -> Optimize:
 
 def _number(value, option: str, *, integer: bool = False):
     if isinstance(value, bool):
-        raise ValueError(f"{option}: expected a number, got {value!r}")
+        raise InputError(f"{option}: expected a number, got {value!r}")
     if isinstance(value, str):
         try:
             value = int(value, 10) if integer else float(value)
         except ValueError:
             what = "an integer" if integer else "a number"
-            raise ValueError(f"{option}: expected {what}, got {value!r}") from None
+            raise InputError(f"{option}: expected {what}, got {value!r}") from None
     if integer:
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         if not isinstance(value, int | np.integer):
-            raise ValueError(f"{option}: expected an integer, got {value!r}")
+            raise InputError(f"{option}: expected an integer, got {value!r}")
         return int(value)
     if not isinstance(value, int | float | np.integer | np.floating):
-        raise ValueError(f"{option}: expected a number, got {value!r}")
+        raise InputError(f"{option}: expected a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise ValueError(f"{option}: must be finite, got {value!r}")
+        raise InputError(f"{option}: must be finite, got {value!r}")
     return value
 
 
@@ -276,23 +277,23 @@ def _merge(base: Optimize, vary, objective, clearance, budget, seed) -> Optimize
         settings = replace(settings, weights=v.weights, e=v.e, poses=v.poses)
     if objective is not None:
         if objective not in OBJECTIVES:
-            raise ValueError(f"--objective: unknown objective {objective!r}; must be one of "
+            raise InputError(f"objective: unknown objective {objective!r}; must be one of "
                              f"{', '.join(OBJECTIVES)}")
         settings = replace(settings, objective=objective)
     if clearance is not None:
-        c = _number(clearance, "--clearance")
+        c = _number(clearance, "clearance")
         if c < 0:
-            raise ValueError(f"--clearance: must be >= 0, got {clearance!r}")
+            raise InputError(f"clearance: must be >= 0, got {clearance!r}")
         settings = replace(settings, clearance=c + 0.0)
     if budget is not None:
-        b = _number(budget, "--budget", integer=True)
+        b = _number(budget, "budget", integer=True)
         if not 1 <= b <= LIMITS["budget"]:
-            raise ValueError(f"--budget: must be in [1, {LIMITS['budget']}], got {budget!r}")
+            raise InputError(f"budget: must be in [1, {LIMITS['budget']}], got {budget!r}")
         settings = replace(settings, budget=b)
     if seed is not None:
-        s = _number(seed, "--seed", integer=True)
+        s = _number(seed, "seed", integer=True)
         if not 0 <= s < 2**63:
-            raise ValueError(f"--seed: must be in [0, 2**63), got {seed!r}")
+            raise InputError(f"seed: must be in [0, 2**63), got {seed!r}")
         settings = replace(settings, seed=s)
     return settings
 
@@ -302,11 +303,11 @@ def _mover_name(scenario: Scenario, settings: Optimize, mover) -> str:
     name = settings.mover if mover is None else mover
     if name is None:
         if len(names) > 1:
-            raise ValueError(f"--mover: required: the scenario has several movers "
+            raise InputError(f"mover: required: the scenario has several movers "
                              f"({', '.join(names)})")
         return names[0]
     if name not in names:
-        raise ValueError(f"--mover: no mover named {name!r} (movers: {', '.join(names)})")
+        raise InputError(f"mover: no mover named {name!r} (movers: {', '.join(names)})")
     return name
 
 
@@ -315,10 +316,10 @@ def _pose_variables(settings: Optimize, name: str, n: int) -> list[Variable]:
     seen = set()
     for vp in settings.poses:
         if not 0 <= vp.index < n:
-            raise ValueError(f"--vary: poses[{vp.index}]: no such control pose; mover "
+            raise InputError(f"vary: poses[{vp.index}]: no such control pose; mover "
                              f"{name!r} has poses 0..{n - 1}")
         if vp.index in seen:
-            raise ValueError(f"--vary: poses[{vp.index}] is given twice")
+            raise InputError(f"vary: poses[{vp.index}] is given twice")
         seen.add(vp.index)
         for comp in ("x", "y", "theta"):
             r = getattr(vp, comp)
@@ -326,7 +327,7 @@ def _pose_variables(settings: Optimize, name: str, n: int) -> list[Variable]:
                 continue
             lo, hi = r
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise ValueError(f"--vary: poses[{vp.index}].{comp}: need finite lo < hi, "
+                raise InputError(f"vary: poses[{vp.index}].{comp}: need finite lo < hi, "
                                  f"got {lo!r}:{hi!r}")
             out.append(Variable(f"poses[{vp.index}].{comp}", comp, vp.index,
                                 float(lo), float(hi)))
@@ -338,7 +339,7 @@ def _variables(settings: Optimize, name: str, n: int) -> tuple[Variable, ...]:
     if settings.weights is not None:
         lo, hi = settings.weights
         if not (0 < lo < hi and math.isfinite(hi)):
-            raise ValueError(f"--vary: weights range must satisfy 0 < lo < hi, "
+            raise InputError(f"vary: weights range must satisfy 0 < lo < hi, "
                              f"got {lo!r}:{hi!r}")
         check_weight_range(lo, hi)
         variables += [Variable(f"weights[{i}]", "weight", i, float(lo), float(hi))
@@ -346,13 +347,13 @@ def _variables(settings: Optimize, name: str, n: int) -> tuple[Variable, ...]:
     if settings.e is not None:
         lo, hi = settings.e
         if not (0 < lo < hi <= 1):
-            raise ValueError(f"--vary: e range must lie in (0, 1], got {lo!r}:{hi!r}")
+            raise InputError(f"vary: e range must lie in (0, 1], got {lo!r}:{hi!r}")
         variables.append(Variable("e", "e", -1, float(lo), float(hi)))
     variables += _pose_variables(settings, name, n)
     if not variables:
         what = ("the mover has a single weight to vary and it is held at 1"
                 if settings.weights is not None else "give weights, e or poses[i]")
-        raise ValueError(f"--vary: nothing to vary: {what}")
+        raise InputError(f"vary: nothing to vary: {what}")
     return tuple(variables)
 
 
@@ -380,7 +381,7 @@ def problem_from(scenario: Scenario, *, vary=None, objective=None, clearance=Non
     base = scenario.optimize
     if base is None:
         if not vary:
-            raise ValueError("--vary: nothing to vary: the scenario has no [optimize] table; "
+            raise InputError("vary: nothing to vary: the scenario has no [optimize] table; "
                              "give --vary (e.g. --vary weights)")
         base = Optimize()
     settings = _merge(base, vary, objective, clearance, budget, seed)

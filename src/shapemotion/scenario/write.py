@@ -13,6 +13,7 @@ import math
 
 import tomli_w
 
+from shapemotion.errors import InputError
 from shapemotion.geometry.shapes import type_name
 from shapemotion.model import Scenario
 from shapemotion.scenario import keys
@@ -48,7 +49,7 @@ def _floats(value):
         return [_floats(v) for v in value]
     x = float(value)
     if not math.isfinite(x):
-        raise ValueError(f"cannot write a non-finite number {x}")
+        raise InputError(f"cannot write a non-finite number {x}")
     return x
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemotion.errors import InputError
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.records import Track
 
@@ -103,7 +104,7 @@ def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) 
     if bad.any():
         if _depth >= 40:
             k = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"mover {track.name!r}: the motion is not continuous near "
+            raise InputError(f"mover {track.name!r}: the motion is not continuous near "
                              f"s = {a[k]!r} (its path length does not converge)")
         mid = 0.5 * (a[bad] + b[bad])
         bound[bad] = (path_bound(track, a[bad], mid, r, _depth + 1)

@@ -8,6 +8,7 @@ import numpy as np
 
 from shapemotion import model
 from shapemotion._validate import number
+from shapemotion.errors import InputError, LimitError
 from shapemotion.sim.records import Track
 
 __all__ = ["check_limits", "check_track", "track_poses"]
@@ -24,21 +25,21 @@ def check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
     if not isinstance(t, Track):
         raise TypeError(f"tracks: expected Track, got {type(t).__name__}")
     if not t.pieces:
-        raise ValueError(f"mover {t.name!r}: no convex pieces")
+        raise InputError(f"mover {t.name!r}: no convex pieces")
     pieces = []
     for k, p in enumerate(t.pieces):
         a = np.asarray(p, dtype=np.float64)
         if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3 or not np.all(np.isfinite(a)):
-            raise ValueError(f"mover {t.name!r}: piece {k} must be (K >= 3, 2) finite, "
+            raise InputError(f"mover {t.name!r}: piece {k} must be (K >= 3, 2) finite, "
                              f"got shape {a.shape}")
         pieces.append(a)
     r = number(t.r_max, f"mover {t.name!r}: r_max", positive=True)
     # A too small r_max would break the motion bound: trust the vertices.
     r = max(r, max(float(np.hypot(p[:, 0], p[:, 1]).max()) for p in pieces))
     if isinstance(t.samples, bool) or not isinstance(t.samples, int | np.integer):
-        raise ValueError(f"mover {t.name!r}: samples must be an integer, got {t.samples!r}")
+        raise InputError(f"mover {t.name!r}: samples must be an integer, got {t.samples!r}")
     if not 2 <= t.samples <= model.LIMITS["samples"]:
-        raise ValueError(f"mover {t.name!r} has {t.samples} samples; it needs at least 2 "
+        raise InputError(f"mover {t.name!r} has {t.samples} samples; it needs at least 2 "
                          f"and the limit is {model.LIMITS['samples']}")
     number(t.tolerance, f"mover {t.name!r}: tolerance", positive=True)
     if not callable(t.poses_at):
@@ -55,11 +56,11 @@ def track_poses(t: Track, s: np.ndarray) -> np.ndarray:
     s = np.asarray(s, dtype=np.float64)
     p = np.asarray(t.poses_at(s), dtype=np.float64)
     if p.shape != (len(s), 3):
-        raise ValueError(f"mover {t.name!r}: poses_at returned shape {p.shape} "
+        raise InputError(f"mover {t.name!r}: poses_at returned shape {p.shape} "
                          f"for {len(s)} parameters; expected ({len(s)}, 3)")
     if not np.all(np.isfinite(p)):
         k = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
-        raise ValueError(f"mover {t.name!r}: poses_at gave a non-finite pose {p[k].tolist()} "
+        raise InputError(f"mover {t.name!r}: poses_at gave a non-finite pose {p[k].tolist()} "
                          f"at s = {s[k]!r}")
     return p
 
@@ -85,24 +86,24 @@ def check_limits(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = 
     """
     lim = model.LIMITS
     if len(obstacles) > lim["obstacles"]:
-        raise ValueError(f"scenario has {len(obstacles)} obstacles; the limit is "
+        raise LimitError(f"scenario has {len(obstacles)} obstacles; the limit is "
                          f"{lim['obstacles']} (pymunk becomes unstable with very many "
                          f"static shapes)")
     if len(tracks) > lim["movers"]:
-        raise ValueError(f"scenario has {len(tracks)} movers; the limit is {lim['movers']}")
+        raise LimitError(f"scenario has {len(tracks)} movers; the limit is {lim['movers']}")
     if len(props) > lim["props"]:
-        raise ValueError(f"scenario has {len(props)} props; the limit is {lim['props']}")
+        raise LimitError(f"scenario has {len(props)} props; the limit is {lim['props']}")
     for kind, items in (("obstacle", obstacles), ("prop", props)):
         for it in items:
             n = _shape_vertices(it.shape)
             key = "segments" if isinstance(it.shape, model.Ellipse) else "vertices"
             if n > lim[key]:
-                raise ValueError(f"{kind} {it.name!r} has {n} {key}; the limit is {lim[key]}")
+                raise LimitError(f"{kind} {it.name!r} has {n} {key}; the limit is {lim[key]}")
     if playback is not None:
         number(playback.duration, "playback.duration", positive=True)
         if playback.steps is not None:
             st = playback.steps
             if isinstance(st, bool) or not isinstance(st, int | np.integer) or st < 1:
-                raise ValueError(f"playback.steps: must be an integer >= 1, got {st!r}")
+                raise InputError(f"playback.steps: must be an integer >= 1, got {st!r}")
             if st > lim["steps"]:
-                raise ValueError(f"playback has {st} steps; the limit is {lim['steps']}")
+                raise LimitError(f"playback has {st} steps; the limit is {lim['steps']}")

@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from shapemotion import model
+from shapemotion.errors import LimitError
 from shapemotion.sim.bound import chord_bound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.records import PropResult, Scene, Track
@@ -135,7 +136,7 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     """:func:`simulate_props` for tracks already checked, in the detection ``scene`` if given."""
     steps = physics_steps(tracks, playback)
     if steps > model.LIMITS["steps"]:
-        raise ValueError(f"playback has {steps} steps; the limit is {model.LIMITS['steps']}")
+        raise LimitError(f"playback has {steps} steps; the limit is {model.LIMITS['steps']}")
     if not props:
         return (), steps
     scene = _prepare(tracks, checked, obstacles, props, playback, scene)

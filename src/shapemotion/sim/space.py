@@ -17,6 +17,7 @@ import pymunk
 
 from shapemotion import model
 from shapemotion._validate import number
+from shapemotion.errors import InputError, LimitError
 from shapemotion.geometry import convex_pieces, outline, polygon_moments
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.query import NUDGE, turned
@@ -49,10 +50,10 @@ def _box_corners(box: model.Box, what: str) -> list[tuple[float, float]]:
         cx, cy = (float(v) for v in box.center)
         th = float(box.angle)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what}: bad Box {box!r}") from exc
+        raise InputError(f"{what}: bad Box {box!r}") from exc
     if not (w > 0 and h > 0 and math.isfinite(w) and math.isfinite(h)
             and math.isfinite(cx) and math.isfinite(cy) and math.isfinite(th)):
-        raise ValueError(f"{what}: Box needs a finite size > 0, center and angle, got {box!r}")
+        raise InputError(f"{what}: Box needs a finite size > 0, center and angle, got {box!r}")
     c, s = math.cos(th), math.sin(th)
     return [(cx + c * u - s * v, cy + s * u + c * v)
             for u, v in ((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2))]
@@ -70,7 +71,7 @@ def _static_shapes(ob: model.Obstacle, body: pymunk.Body
     if isinstance(sh, model.Segment):
         r = float(sh.radius)
         if not (math.isfinite(r) and r >= 0):
-            raise ValueError(f"{what}: radius must be >= 0, got {sh.radius!r}")
+            raise InputError(f"{what}: radius must be >= 0, got {sh.radius!r}")
         a = (float(sh.a[0]), float(sh.a[1]))
         b = (float(sh.b[0]), float(sh.b[1]))
         bb = (min(a[0], b[0]) - r, min(a[1], b[1]) - r, max(a[0], b[0]) + r, max(a[1], b[1]) + r)
@@ -85,7 +86,7 @@ def _static_shapes(ob: model.Obstacle, body: pymunk.Body
                 # pymunk.Poly silently takes the convex hull: a concave outline is split
                 pieces = [p.tolist() for p in convex_pieces(outline(sh))]
         except (ValueError, TypeError) as exc:
-            raise ValueError(f"{what}: {exc}") from exc
+            raise InputError(f"{what}: {exc}") from exc
     xs = [q[0] for p in pieces for q in p]
     ys = [q[1] for p in pieces for q in p]
     return ([pymunk.Poly(body, [tuple(q) for q in p]) for p in pieces],
@@ -110,7 +111,7 @@ def prop_body(pr: model.Prop, nudge: float = 0.0
         verts = outline(sh)
         pieces = convex_pieces(verts)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"prop {pr.name!r}: {exc}") from exc
+        raise InputError(f"prop {pr.name!r}: {exc}") from exc
     area, centroid, _ = polygon_moments(verts)
     local = [p - centroid for p in pieces]
     # Mass spread by area; each piece's moment about the common centroid.
@@ -161,7 +162,7 @@ def _add_statics(space: pymunk.Space, obstacles, owner: dict):
     for k, ob in enumerate(obstacles):
         made, (x0, y0, x1, y1) = _static_shapes(ob, space.static_body)
         if len(statics) + len(made) > limit:
-            raise ValueError(f"scenario has more than {limit} static convex pieces; the limit "
+            raise LimitError(f"scenario has more than {limit} static convex pieces; the limit "
                              f"is {limit} (pymunk becomes unstable with very many static "
                              f"shapes)")
         bb = [min(bb[0], x0), min(bb[1], y0), max(bb[2], x1), max(bb[3], y1)]

@@ -12,6 +12,8 @@ import io
 import math
 from collections.abc import Iterable, Mapping
 
+from shapemotion.errors import InputError
+
 __all__ = ["COLUMNS", "NUMBERS", "RANK_RTOL", "rank_rows", "rows_from_csv", "rows_to_csv",
            "rows_to_markdown"]
 
@@ -70,7 +72,7 @@ def _parse_row(d: dict) -> dict:
            "weights": tuple(float(x) for x in d["weights"].split(",")),
            "frame": d["frame"]}
     if d["collided"] not in ("true", "false", ""):
-        raise ValueError(f"collided: expected true, false or nothing, got {d['collided']!r}")
+        raise InputError(f"collided: expected true, false or nothing, got {d['collided']!r}")
     row["collided"] = None if d["collided"] == "" else d["collided"] == "true"
     for c in NUMBERS:
         row[c] = None if d[c] == "" else float(d[c])
@@ -89,18 +91,18 @@ def rows_from_csv(text: str) -> list[dict]:
     reader = csv.reader(io.StringIO(text))
     header = next(reader, None)
     if header is None or tuple(header) != COLUMNS:
-        raise ValueError(f"expected the header {','.join(COLUMNS)}, got "
+        raise InputError(f"expected the header {','.join(COLUMNS)}, got "
                          f"{','.join(header) if header else 'nothing'}")
     rows = []
     for line, rec in enumerate(reader, start=2):
         if not rec:
             continue
         if len(rec) != len(COLUMNS):
-            raise ValueError(f"line {line}: expected {len(COLUMNS)} fields, got {len(rec)}")
+            raise InputError(f"line {line}: expected {len(COLUMNS)} fields, got {len(rec)}")
         try:
             rows.append(_parse_row(dict(zip(COLUMNS, rec, strict=True))))
         except ValueError as exc:
-            raise ValueError(f"line {line}: {exc}") from None
+            raise InputError(f"line {line}: {exc}") from None
     return rows
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shapemotion.errors import LimitError
+from shapemotion.errors import InputError, LimitError
 from shapemotion.model import FRAMES, LIMITS, Overrides, Scenario
 from shapemotion.motion.casteljau import check_weights
 from shapemotion.motion.interpolants import check_e
@@ -56,17 +56,17 @@ def _no_duplicates(values, what: str) -> None:
     seen = []
     for v in values:
         if v in seen:
-            raise ValueError(f"{what}: lists {list(v) if isinstance(v, tuple) else v!r} twice")
+            raise InputError(f"{what}: lists {list(v) if isinstance(v, tuple) else v!r} twice")
         seen.append(v)
 
 
 def _axes_from(scenario: Scenario, e, weights, frames, mover):
     """Each axis and the name it came by: the argument, else the ``[study]`` table."""
-    axes = {"e": (_as_tuple(e), "--e"), "weights": (_as_tuple(weights), "--weights"),
-            "frames": (_as_tuple(frames), "--frame"), "mover": (mover, "--mover")}
+    axes = {"e": (_as_tuple(e), "e"), "weights": (_as_tuple(weights), "weights"),
+            "frames": (_as_tuple(frames), "frames"), "mover": (mover, "mover")}
     ws = axes["weights"][0]
     if ws is not None and ws and not isinstance(ws[0], Sequence):
-        axes["weights"] = ((ws,), "--weights")  # one weight set given flat
+        axes["weights"] = ((ws,), "weights")  # one weight set given flat
     st = scenario.study
     if st is not None:
         for key, value in (("e", st.e), ("weights", st.weights), ("frames", st.frames)):
@@ -81,12 +81,12 @@ def _varied_mover(scenario: Scenario, mv: str | None, m_src: str):
     names = [m.name for m in scenario.movers]
     if mv is None:
         if len(names) > 1:
-            raise ValueError(f"--mover: required: the scenario has several movers "
+            raise InputError(f"mover: required: the scenario has several movers "
                              f"({', '.join(names)}); name the one to vary (as [study].mover "
                              "does)")
         return scenario.movers[0]
     if mv not in names:
-        raise ValueError(f"{m_src}: no mover named {mv!r} (movers: {', '.join(names)})")
+        raise InputError(f"{m_src}: no mover named {mv!r} (movers: {', '.join(names)})")
     return scenario.mover(mv)
 
 
@@ -95,9 +95,9 @@ def _check_weight_sets(ws, w_src: str, mover) -> tuple:
     for j, w in enumerate(ws):
         path = f"{w_src}[{j}]"
         if isinstance(w, str | bytes) or not isinstance(w, Sequence):
-            raise ValueError(f"{path}: must be a list of weights, got {w!r}")
+            raise InputError(f"{path}: must be a list of weights, got {w!r}")
         if len(w) != len(mover.poses):
-            raise ValueError(f"{path}: mover {mover.name!r} has {len(mover.poses)} control "
+            raise InputError(f"{path}: mover {mover.name!r} has {len(mover.poses)} control "
                              f"poses, got {len(w)} weights")
         rows.append(tuple(float(x) for x in check_weights(w, len(w), path)))
     out = tuple(rows)
@@ -145,9 +145,10 @@ def grid_points(scenario: Scenario, *, e=None, weights=None, frames=None,
     axes = _axes_from(scenario, e, weights, frames, mover)
     (es, e_src), (ws, w_src), (fs, f_src) = axes["e"], axes["weights"], axes["frames"]
     if es is None and ws is None and fs is None:
-        raise ValueError(
-            "--e/--weights/--frame: nothing to compare: give --e, --weights or --frame, or a "
-            f"[study] table in the scenario ({scenario.source or scenario.name})"
+        raise InputError(
+            "nothing to compare: give e values, weight sets or frames (on the command line "
+            f"--e, --weights, --frame), or a [study] table in the scenario "
+            f"({scenario.source or scenario.name})"
         )
     varied = _varied_mover(scenario, *axes["mover"])
     if es is not None:
@@ -158,7 +159,7 @@ def grid_points(scenario: Scenario, *, e=None, weights=None, frames=None,
     if fs is not None:
         for k, f in enumerate(fs):
             if f not in FRAMES:
-                raise ValueError(f"{f_src}[{k}]: must be one of {', '.join(FRAMES)}, got {f!r}")
+                raise InputError(f"{f_src}[{k}]: must be one of {', '.join(FRAMES)}, got {f!r}")
         _no_duplicates(fs, f_src)
 
     count = len(es or (None,)) * len(ws or (None,)) * len(fs or (None,))

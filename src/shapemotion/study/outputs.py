@@ -9,6 +9,7 @@ from pathlib import Path
 
 from shapemotion import executors
 from shapemotion._version import __version__
+from shapemotion.errors import InputError
 from shapemotion.model import Scenario
 from shapemotion.study.formats import (
     COLUMNS,
@@ -129,16 +130,16 @@ def _refuse_other_study(scenario: Scenario, json_path: Path, csv_path: Path, mov
     except (OSError, ValueError, AttributeError):
         return
     if old_print is not None and old_print != fingerprint(scenario):
-        raise ValueError(
-            f"--resume: {csv_path} was written for another version of this scenario "
+        raise InputError(
+            f"resume: {csv_path} was written for another version of this scenario "
             "(or of shapemotion); remove it or leave out --resume"
         )
     if len(scenario.movers) > 1 and old_print is not None and old_mover != mover:
         def said(m):
-            return "every mover" if m is None else f"--mover {m}"
+            return "every mover" if m is None else f"mover {m}"
 
-        raise ValueError(
-            f"--resume: {csv_path} was written varying {said(old_mover)}, this study "
+        raise InputError(
+            f"resume: {csv_path} was written varying {said(old_mover)}, this study "
             f"varies {said(mover)}; give the same --mover, or leave out --resume"
         )
 
@@ -158,9 +159,9 @@ def _resume_rows(scenario: Scenario, out: Path, mover: str | None) -> list[dict]
     try:
         return rows_from_csv(csv_path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"--resume: cannot read {csv_path}: {exc}") from exc
+        raise InputError(f"resume: cannot read {csv_path}: {exc}") from exc
     except ValueError as exc:
-        raise ValueError(f"--resume: {csv_path}: {exc}") from exc
+        raise InputError(f"resume: {csv_path}: {exc}") from exc
 
 
 def compare(scenario: Scenario, *, out, e=None, weights=None, frames=None,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shapemotion import executors
+from shapemotion.errors import InputError
 from shapemotion.model import Scenario
 from shapemotion.report import json_float
 from shapemotion.study.formats import NUMBERS
@@ -184,7 +185,7 @@ def run_study(scenario: Scenario, points: Iterable[GridPoint], *, workers: int |
     """
     points = list(points)
     if dask is not None and workers is not None:
-        raise ValueError("--workers: not used with --dask (the cluster has its own workers)")
+        raise InputError("workers: not used with --dask (the cluster has its own workers)")
     n = 1 if dask is not None else executors.check_workers(workers)
     e_of = Lazy(lambda: base_e(scenario))
     done = {row_key(r): r for r in skip}
