@@ -120,7 +120,7 @@ def test_prop_paths_carry_each_crate_to_its_final_pose():
         start = np.array([centroid[0], centroid[1], 0.0])
         end = compose(transforms[-1], start)
         np.testing.assert_allclose(end, pr.final_pose, atol=1e-9)
-        assert pr.touched and pr.displacement > 1.0
+        assert pr.touched_by_mover and pr.moved and pr.displacement > 1.0
         moved = np.hypot(end[0] - start[0], end[1] - start[1])
         assert moved == pytest.approx(pr.displacement, rel=1e-9)
 

@@ -117,7 +117,8 @@ def run_to_dict(result) -> dict:
         "props": [
             {
                 "name": p.name,
-                "touched": bool(p.touched),
+                "touched_by_mover": bool(p.touched_by_mover),
+                "moved": bool(p.moved),
                 "displacement": json_float(p.displacement),
                 "rotation_deg": json_float(p.rotation_deg),
             }
@@ -220,11 +221,12 @@ def to_markdown(report: dict) -> str:
         lines += [
             "## Props",
             "",
-            "| prop | touched | displacement | rotation (°) |",
-            "|---|---|---|---|",
+            "| prop | touched by a mover | moved | displacement | rotation (°) |",
+            "|---|---|---|---|---|",
         ]
         lines += [
-            f"| {p['name']} | {fmt_number(p['touched'])} | {fmt_number(p['displacement'])} | "
+            f"| {p['name']} | {fmt_number(p['touched_by_mover'])} | {fmt_number(p['moved'])} | "
+            f"{fmt_number(p['displacement'])} | "
             f"{fmt_number(p['rotation_deg'])} |"
             for p in report["props"]
         ]
@@ -247,7 +249,8 @@ def to_text(report: dict) -> str:
             )
     for p in report["props"]:
         lines.append(
-            f"  prop {p['name']}: touched {fmt_number(p['touched'])}, moved "
+            f"  prop {p['name']}: touched by a mover {fmt_number(p['touched_by_mover'])}, "
+            f"moved {fmt_number(p['moved'])}: by "
             f"{fmt_number(p['displacement'])}, turned {fmt_number(p['rotation_deg'])}°"
         )
     return "\n".join(lines) + "\n"

@@ -42,7 +42,7 @@ def test_mover_pushes_crate(steps):
     (res,), n = pb.simulate_props([t], [], [crate], model.Playback(steps=steps),
                                   observer=_overlap_watcher(worst))
     assert n == (steps or 200)
-    assert res.touched
+    assert res.touched_by_mover and res.moved
     assert res.displacement == pytest.approx(far + 0.45, abs=0.03)
     assert abs(res.rotation_deg) < 0.1
     # never more than 5 % of the crate's width inside the mover
@@ -59,7 +59,7 @@ def test_crate_does_not_fall_through_fast_lift():
     crate = model.Prop("crate", model.Box((0.4, 0.4), center=(0.0, -0.6)))
     (res,), _ = pb.simulate_props([lift], [], [crate],
                                   model.Playback(duration=2.0, steps=20, gravity=(0, -9.81)))
-    assert res.touched
+    assert res.touched_by_mover and res.moved
     assert res.final_pose[1] == pytest.approx(9.3, abs=0.02)
 
 
@@ -68,7 +68,20 @@ def test_untouched_prop_stays():
     ball = model.Prop("ball", model.Circle((0.0, 3.0), 0.2))
     r = pb.play([t], [], [ball])
     (p,) = r.props
-    assert not p.touched
+    assert not p.touched_by_mover and not p.moved
     assert p.displacement == 0.0 and p.rotation_deg == 0.0
     assert p.final_pose == (0.0, 3.0, 0.0)
     assert r.steps == 200  # max(11 - 1, 200)
+
+
+def test_a_prop_knocked_by_another_prop_moved_but_was_not_touched_by_a_mover():
+    # The 0.5 square moves from x = -2 to x = 0.3 (its front edge ends at 0.55) and pushes
+    # crate a (0.5 wide, at x = 0) to about x = 0.8 (front edge 1.05), into crate b, whose
+    # near edge at x = 0.85 the mover's front never reaches.
+    t = square("sq", (-2, 0, 0), (0.3, 0, 0))
+    a = model.Prop("a", model.Box((0.5, 0.5), center=(0.0, 0.0)))
+    b = model.Prop("b", model.Box((0.5, 0.5), center=(1.1, 0.0)))
+    r = pb.play([t], [], [a, b], model.Playback(duration=2.0, steps=400))
+    pa, pbr = r.props
+    assert pa.touched_by_mover and pa.moved
+    assert not pbr.touched_by_mover and pbr.moved and pbr.displacement > 0.05

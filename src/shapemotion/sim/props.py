@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from shapemotion import model
+from shapemotion import geometry, model
 from shapemotion.errors import LimitError
 from shapemotion.sim.bound import chord_bound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
@@ -80,8 +80,8 @@ def simulate_props(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] 
     >>> go = lambda s: np.outer(s, [4.0, 0.0, 0.0]) - [2.0, 0.0, 0.0]  # x from -2 to 2
     >>> t = Track("pusher", (box_vertices(0.5, 0.5),), 0.36, go, 101, 1e-3)
     >>> (crate,), steps = simulate_props([t], [], [model.Prop("c", model.Box((0.4, 0.4)))])
-    >>> crate.touched, steps
-    (True, 200)
+    >>> crate.touched_by_mover, crate.moved, steps
+    (True, True, 200)
     """
     tracks = list(tracks)
     playback = model.Playback() if playback is None else playback
@@ -178,12 +178,21 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     return _prop_results(props, scene, start, touched), steps
 
 
+#: A prop "moved" when it ends more than this share of its size away (or turns by more
+#: than this many radians): below it, the change is the solver's rounding.
+MOVED_RTOL = 1e-9
+
+
 def _prop_results(props, scene: Scene, start, touched) -> tuple[PropResult, ...]:
     results = []
     for pr, body, (x0, y0, a0), hit in zip(props, scene.props, start, touched, strict=True):
         x, y, a = body.position.x, body.position.y, body.angle
+        moved_by = math.hypot(x - x0, y - y0)
+        size = 2.0 * float(np.hypot(*geometry.outline(pr.shape).T).max())
+        moved = moved_by > MOVED_RTOL * size or abs(a - a0) > MOVED_RTOL
         results.append(PropResult(
-            name=pr.name, touched=bool(hit), displacement=float(math.hypot(x - x0, y - y0)),
-            rotation_deg=float(math.degrees(a - a0)), final_pose=(float(x), float(y), float(a)),
+            name=pr.name, touched_by_mover=bool(hit), moved=bool(moved),
+            displacement=float(moved_by), rotation_deg=float(math.degrees(a - a0)),
+            final_pose=(float(x), float(y), float(a)),
         ))
     return tuple(results)

@@ -114,11 +114,14 @@ class PropResult:
     """What happened to a prop in the physics pass.
 
     ``final_pose`` is ``(x, y, θ)`` of the prop's centroid frame, which starts at
-    ``(cx, cy, 0)``; θ in radians, never wrapped. ``touched``: a mover touched it.
+    ``(cx, cy, 0)``; θ in radians, never wrapped. ``touched_by_mover``: a mover touched
+    it (a prop knocked only by another prop was not). ``moved``: it ended more than
+    ``MOVED_RTOL`` of its size away, or turned by more than ``MOVED_RTOL`` radians.
     """
 
     name: str
-    touched: bool
+    touched_by_mover: bool
+    moved: bool
     displacement: float
     rotation_deg: float
     final_pose: tuple[float, float, float]
