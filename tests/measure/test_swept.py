@@ -1,4 +1,4 @@
-"""Tests of shapemotion.measure against closed forms worked out by hand (in the comments)."""
+"""Tests of shapemotion.measure.swept against closed forms worked out by hand (in the comments)."""
 
 from __future__ import annotations
 
@@ -13,48 +13,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from shapemotion import measure as sw
-from shapemotion.measure import (
-    ROUND_SEGMENTS,
-    SweptRegion,
-    obstacle_geometry,
-    swept_area,
-    swept_overlap_area,
-    swept_region,
+from measure.cases import (
+    L_SHAPE,
+    PLANK,
+    SQUARE,
+    linear,
+    naive_area,
+    polygon_disc,
+    rect,
+    spin,
+    wavy,
+    wiggle,
 )
-from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
+from shapemotion.measure import SweptRegion, swept_area, swept_region
 from shapemotion.motion.poses import compose, vertices_at
-
-L_SHAPE = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]  # area 3, notch [1,2]x[1,2]
-
-
-def rect(w, h):
-    return [(-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2)]
-
-
-PLANK = rect(4.0, 0.2)  # half-length 2, half-width 0.1
-SQUARE = rect(2.0, 2.0)  # half-side 1, half-diagonal sqrt(2)
-
-
-def linear(p0, p1):
-    """Constant-speed motion from pose p0 to pose p1 (theta blended linearly)."""
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    return lambda s: p0 + np.asarray(s)[:, None] * (p1 - p0)
-
-
-def spin(angle):
-    return linear([0, 0, 0], [0, 0, angle])
-
-
-def naive_area(vertices, poses) -> float:
-    """The naive answer: union of the sampled polygons only."""
-    return shapely.union_all(shapely.polygons(vertices_at(poses, vertices))).area
-
-
-def polygon_disc(r, n):
-    t = 2 * np.pi * np.arange(n) / n
-    return np.column_stack([r * np.cos(t), r * np.sin(t)])
-
 
 # --------------------------------------------------------------------------- closed forms
 
@@ -268,12 +240,6 @@ def test_orbit_leaves_a_hole():
 # --------------------------------------------------------------------------- convergence
 
 
-def wavy(s):
-    """A curved path that turns the body by 60° on the way (paper-like)."""
-    s = np.asarray(s)
-    return np.column_stack([20 * s, 6 * s + 8 * np.sin(np.pi * s), -np.pi / 3 * s])
-
-
 @pytest.mark.parametrize(
     ("vertices", "motion"),
     [(PLANK, spin(math.pi / 2)), (rect(4, 0.4), wavy), (L_SHAPE, linear([0, 0, 0], [3, 1, 2.0]))],
@@ -312,108 +278,6 @@ def test_more_accurate_than_the_naive_union_of_samples(k, factor):
     assert abs(ours - exact) < abs(naive_area(polygon_disc(r, n), arc) - exact) / factor
 
 
-# --------------------------------------------------------------------------- the method
-
-
-def brute_force(W: np.ndarray) -> shapely.Geometry:
-    """Union of every sampled pose and every edge quad, bow-ties split at the crossing."""
-    def cross(p, q):
-        return p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]
-
-    a0, a1 = W[:-1], W[1:]
-    b0, b1 = np.roll(W, -1, axis=1)[:-1], np.roll(W, -1, axis=1)[1:]
-    parts = list(shapely.polygons(W))
-    with np.errstate(all="ignore"):
-        den = cross(b0 - a0, b1 - a1)
-        t = cross(a1 - a0, b1 - a1) / den
-        u = cross(a1 - a0, b0 - a0) / den
-    bow = (t > 0) & (t < 1) & (u > 0) & (u < 1)  # the edge's two positions cross
-    x = a0 + t[..., None] * (b0 - a0)
-    parts += list(shapely.polygons(np.stack([a0, b0, b1, a1], axis=2)[~bow]))
-    parts += list(shapely.polygons(np.stack([a0[bow], x[bow], a1[bow]], axis=1)))
-    parts += list(shapely.polygons(np.stack([b0[bow], x[bow], b1[bow]], axis=1)))
-    return shapely.union_all(shapely.make_valid(np.asarray(parts, dtype=object)))
-
-
-def wiggle(s):
-    return np.column_stack([5 * s + np.sin(7 * s), 2 * np.sin(5 * s), 3 * np.sin(4 * s)])
-
-
-@pytest.mark.parametrize(
-    ("vertices", "motion", "tol"),
-    [
-        (PLANK, spin(math.pi / 2), 1e-12),
-        (rect(4, 0.4), wavy, 1e-12),
-        # Where a fold leaves an edge through a vertex, the fold is a chord here
-        # and a whole quad there; both are within the chords' own error, and
-        # ours is the closer of the two to a 4097-sample reference.
-        (polygon_disc(1.0, 16), wavy, 1e-5),
-        (L_SHAPE, wiggle, 1e-5),
-    ],
-)
-def test_agrees_with_the_brute_force_union(vertices, motion, tol):
-    W = vertices_at(motion(np.linspace(0, 1, 201)), np.asarray(vertices, float))
-    ours = sw._region_geometry(W)
-    ref = brute_force(W)
-    assert ours.is_valid
-    assert ours.area == pytest.approx(ref.area, rel=tol)
-    assert shapely.symmetric_difference(ours, ref).area <= 10 * tol * ref.area
-
-
-@pytest.mark.parametrize(
-    ("vertices", "motion"),
-    [(L_SHAPE, wiggle), (PLANK, spin(3 * math.pi)), (polygon_disc(1.0, 12), wavy)],
-)
-def test_intermediate_poses_are_redundant(vertices, motion):
-    # First entry: the first pose and the outward sweeps already hold every
-    # sampled pose (the union of everything goes through the slowest path).
-    W = vertices_at(motion(np.linspace(0, 1, 201)), np.asarray(vertices, float))
-    ours = sw._region_geometry(W)
-    everything = sw._region_geometry(W, all_bodies=True)
-    assert ours.area == pytest.approx(everything.area, rel=1e-12)
-
-
-# A star polygon on 17 coarse samples of a random cubic motion (found by fuzzing).
-# With GEOS 3.14.1 the plain union_all of its pieces is invalid (nested shells).
-COARSE_BODY = [
-    (0.4385058194994286, 0.44588034438527435),
-    (-0.1972264240135647, 1.755954560079857),
-    (-0.6242038154017747, 0.5473420977732892),
-    (-1.849204109009981, -0.3302540451568793),
-    (-1.233811030786367, -1.4091324616763077),
-    (0.3489029995886887, -1.6028112150267284),
-    (0.6740406685347888, -0.615808060825095),
-    (1.7307919722243803, 0.22130725493281106),
-]
-COARSE_POSES = [
-    (5.721078572894752, 1.0724013695069585, 0.05729774681490386),
-    (6.1420216284806735, 0.8364256566741477, -0.003918731067209329),
-    (6.331444023794254, 0.712777461644066, -0.059807438670777244),
-    (6.311848466768523, 0.6846232829785348, -0.11157617983799918),
-    (6.105737665336505, 0.7351296192393747, -0.16043275841107446),
-    (5.735614327431227, 0.8474629689884071, -0.20758497823220237),
-    (5.223981160985716, 1.004789830787453, -0.25424064314358225),
-    (4.593340873932998, 1.1902767031983335, -0.3016075569874135),
-    (3.8661961742061006, 1.3870900847828693, -0.3508935236058952),
-    (3.065049769738049, 1.5783964741028822, -0.4033063468412269),
-    (2.2124043684618706, 1.7473623697201925, -0.46005383053560783),
-    (1.3307626783105928, 1.877154270196622, -0.5223437785312373),
-    (0.442627407217241, 1.9509386740939911, -0.5913839946703146),
-    (-0.4294987368851578, 1.9518820799741214, -0.668382282795039),
-    (-1.2631130460635767, 1.8631509863988336, -0.75454644674761),
-    (-2.0357128123849892, 1.667911891929949, -0.8510842903702266),
-    (-2.724795327916369, 1.3493312951292884, -0.9592036175050884),
-]
-
-def test_coarse_steps_survive_a_faulty_overlay():
-    W = vertices_at(COARSE_POSES, sw._body(COARSE_BODY))
-    ours = sw._region_geometry(W)
-    assert ours.is_valid
-    assert ours.area == pytest.approx(sw._region_geometry(W, all_bodies=True).area, rel=1e-9)
-    outside = shapely.difference(shapely.polygons(W), ours)
-    assert np.sum(shapely.area(outside)) <= 1e-9 * ours.area  # every sampled pose is inside
-
-
 def test_rigid_change_of_world_frame():
     # The region of a motion seen from another world frame is the same region, moved.
     g = np.array([3.0, -1.0, 0.7])
@@ -448,59 +312,6 @@ def test_clockwise_body_and_closing_vertex_are_accepted():
     assert swept_area(cw, linear([0, 0, 0], [5, 0, 0])) == pytest.approx(7.0)
 
 
-# --------------------------------------------------------------------------- obstacles
-
-
-def test_swept_overlap_area_of_a_translated_square():
-    # Unit square from x = 0 to x = 4: the strip [−0.5, 4.5] × [−0.5, 0.5].
-    region = swept_region(rect(1, 1), linear([0, 0, 0], [4, 0, 0]))
-    obstacles = [
-        obstacle_geometry(Box((1.0, 1.0), center=(2.0, 0.8))),  # [1.5,2.5]×[0.3,1.3]: 1 × 0.2
-        obstacle_geometry(Box((1.0, 1.0), center=(2.0, 0.8))),  # the same again: counted once
-        obstacle_geometry(Circle((3.5, 0.5), 0.5)),  # lower half disc: π/8
-        obstacle_geometry(Segment((0.0, -1.0), (0.0, 1.0), 0.25)),  # |x| <= .25, |y| <= .5: 0.5
-        obstacle_geometry(Segment((0.0, -1.0), (1.0, 1.0))),  # a line: no area
-        obstacle_geometry(Box((1.0, 1.0), center=(10.0, 0.0))),  # far away
-    ]
-    expected = 0.2 + math.pi / 8 + 0.5
-    assert swept_overlap_area(region, obstacles) == pytest.approx(expected, rel=1e-6)
-    assert swept_overlap_area(region.geometry, obstacles) == pytest.approx(expected, rel=1e-6)
-    assert swept_overlap_area(region, []) == 0.0
-    # model shapes are accepted too
-    assert swept_overlap_area(region, [Box((1.0, 1.0), center=(2.0, 0.8))]) == pytest.approx(0.2)
-
-
-def test_obstacle_geometry_accuracy():
-    c = obstacle_geometry(Circle((1.0, -2.0), 0.7))
-    assert c.area == pytest.approx(math.pi * 0.49, rel=1e-12)  # area-preserving polygon
-    assert shapely.get_num_coordinates(c) == ROUND_SEGMENTS + 1
-    # vertices just outside the circle, edge midpoints just inside: within 2.1e-7·r
-    v = np.asarray(c.exterior.coords) - (1.0, -2.0)
-    mid = 0.5 * (v[1:] + v[:-1])
-    for p in (v, mid):
-        assert np.max(np.abs(np.hypot(p[:, 0], p[:, 1]) - 0.7)) <= 2.1e-7 * 0.7
-
-    cap = obstacle_geometry(Segment((0.0, 0.0), (3.0, 4.0), 0.5))  # 2rL + πr²
-    assert cap.area == pytest.approx(2 * 0.5 * 5 + math.pi * 0.25, rel=1e-6)
-    dot = obstacle_geometry(Segment((1.0, 1.0), (1.0, 1.0), 0.5))
-    assert dot.area == pytest.approx(math.pi * 0.25, rel=1e-12)
-
-    box = obstacle_geometry(Box((2.0, 1.0), center=(1.0, 1.0), angle=math.pi / 2))
-    assert box.area == pytest.approx(2.0)
-    assert box.bounds == pytest.approx((0.5, 0.0, 1.5, 2.0))
-
-    poly = obstacle_geometry(PolygonShape(((0, 0), (0, 2), (1, 2), (1, 1), (2, 1), (2, 0))))
-    assert poly.area == pytest.approx(3.0) and poly.exterior.is_ccw
-
-    ell = obstacle_geometry(Ellipse(2.0, 1.0, segments=32))
-    assert shapely.get_num_coordinates(ell) == 33
-    assert ell.area == pytest.approx(2 * math.pi)
-
-    line = obstacle_geometry(Segment((0.0, 0.0), (1.0, 0.0)))
-    assert line.geom_type == "LineString" and line.area == 0.0
-    assert obstacle_geometry(Segment((1.0, 1.0), (1.0, 1.0))).geom_type == "Point"
-
-
 # --------------------------------------------------------------------------- bad input
 
 
@@ -529,19 +340,3 @@ def test_bad_input_names_the_argument(kwargs, name):
     args = {"vertices": rect(1, 1), "poses_at": spin(1.0)} | kwargs
     with pytest.raises(ValueError, match=name):
         swept_region(**args)
-
-
-def test_bad_obstacles_name_the_argument():
-    with pytest.raises(ValueError, match="shape"):
-        obstacle_geometry("a box")
-    with pytest.raises(ValueError, match=r"Segment\.radius"):
-        obstacle_geometry(Segment((0.0, 0.0), (1.0, 0.0), -1.0))
-    with pytest.raises(ValueError, match=r"Circle\.radius"):
-        obstacle_geometry(Circle((0.0, 0.0), 0.0))
-    region = swept_region(rect(1, 1), [[0, 0, 0], [1, 0, 0], [2, 0, 0]])
-    with pytest.raises(ValueError, match="region"):
-        swept_overlap_area(42, [])
-    with pytest.raises(ValueError, match=r"obstacle_geoms\[1\]"):
-        swept_overlap_area(region, [shapely.box(0, 0, 1, 1), 7])
-    with pytest.raises(ValueError, match="obstacle_geoms"):
-        swept_overlap_area(region, shapely.box(0, 0, 1, 1))
