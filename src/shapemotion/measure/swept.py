@@ -16,6 +16,7 @@ area at every other sample: three times the Richardson estimate of the error of
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from shapely.geometry.base import BaseGeometry
 
 from shapemotion._validate import number
 from shapemotion.geometry import validate_polygon
+from shapemotion.measure.bracket import refine_bracket
 from shapemotion.measure.region import region_geometry
 from shapemotion.motion.poses import as_poses, vertices_at
 
@@ -58,16 +60,21 @@ class SweptRegion:
     area : float
         ``geometry.area``.
     error_bound : float
-        Estimated absolute error of ``area`` against the continuous motion
+        *Estimated* absolute error of ``area`` against the continuous motion
         (``inf`` when fewer than three samples leave nothing to compare with).
     samples : int
         Number of ``s`` values (poses) finally used.
+    area_bounds : tuple of float or None
+        ``(lower, upper)``, proven bounds on the area swept by the continuous
+        motion (docs/proofs.md), when :func:`swept_region` was given a
+        ``bracket``; None otherwise.
     """
 
     geometry: BaseGeometry
     area: float
     error_bound: float
     samples: int
+    area_bounds: tuple[float, float] | None = None
 
 
 # --------------------------------------------------------------------------- validation
@@ -187,23 +194,34 @@ def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
     while 2 * n - 1 <= MAX_SAMPLES:
         # Insert the midpoints in mu, so the old grid is exactly every other sample.
         mid = 0.5 * (mu[:-1] + mu[1:])
-        new = _call(poses_at, s_of_mu(mid))
+        s_mid = s_of_mu(mid)
+        new = _call(poses_at, s_mid)
         n = 2 * n - 1
-        merged, mu_all = np.empty((n, 3)), np.empty(n)
+        merged, mu_all, s_all = np.empty((n, 3)), np.empty(n), np.empty(n)
         merged[0::2], merged[1::2] = poses, new
         mu_all[0::2], mu_all[1::2] = mu, mid
-        poses, mu = merged, mu_all
+        s_all[0::2], s_all[1::2] = s, s_mid
+        poses, mu, s = merged, mu_all, s_all
         coarse, geom = area, region_geometry(vertices_at(poses, body))
         area = float(geom.area)
         if abs(area - coarse) <= rtol * area:
             break
-    return _finish(geom, area, coarse, n)
+    return _finish(geom, area, coarse, n), s, poses
+
+
+def _bracketed(region: SweptRegion, body, s, poses, poses_at, bracket, rtol) -> SweptRegion:
+    """``region`` with proven ``area_bounds``, refined from its own grid until within rtol."""
+    r_max = float(np.max(np.hypot(body[:, 0], body[:, 1])))
+    lower, upper, _ = refine_bracket(body, s, poses, lambda q: _call(poses_at, q), bracket,
+                                     r_max, rtol, MAX_SAMPLES)
+    return dataclasses.replace(region, area_bounds=(lower, upper))
 
 
 # --------------------------------------------------------------------------- public API
 
 
-def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float = 1e-4):
+def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float = 1e-4,
+                 bracket=None, bracket_rtol: float = 1e-3):
     """The region a polygon body covers over a continuous motion.
 
     Parameters
@@ -228,6 +246,14 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
         fast) and doubles until that changes the area by at most
         ``rtol × area``; the error of ``area`` is then about a third of that.
         At most :data:`MAX_SAMPLES` samples (then ``error_bound`` says so).
+    bracket : CasteljauEnclosure, optional
+        An enclosure of the same motion as ``poses_at``
+        (:class:`shapemotion.motion.enclosure.CasteljauEnclosure`): then
+        ``area_bounds`` holds proven bounds on the area of the continuous
+        motion, computed on the grid used and refined by halving its steps
+        until ``upper − lower <= bracket_rtol × lower`` (or MAX_SAMPLES).
+    bracket_rtol : float
+        Relative width the bracket is refined to (default 1e-3).
 
     Returns
     -------
@@ -262,11 +288,26 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
     body = _body(vertices)
     rtol = number(rtol, "rtol", positive=True)
     n = _samples(samples)
-    if callable(poses_at):
-        if n is None:
-            return _adaptive(body, poses_at, rtol)
-        return _fixed(body, _call(poses_at, np.linspace(0.0, 1.0, n)))
-    if n is not None:
+    if bracket is not None:
+        bracket_rtol = number(bracket_rtol, "bracket_rtol", positive=True)
+        if not callable(poses_at):
+            raise ValueError("bracket: needs poses_at as a callable (the grid gets refined), "
+                             "got an array of poses")
+    if not callable(poses_at):
+        return _from_array(body, poses_at, samples)
+    if n is None:
+        region, s, poses = _adaptive(body, poses_at, rtol)
+    else:
+        s = np.linspace(0.0, 1.0, n)
+        poses = _call(poses_at, s)
+        region = _fixed(body, poses)
+    if bracket is None:
+        return region
+    return _bracketed(region, body, s, poses, poses_at, bracket, bracket_rtol)
+
+
+def _from_array(body: np.ndarray, poses_at, samples) -> SweptRegion:
+    if samples is not None:
         raise ValueError(
             f"samples: must be None when poses_at is an array of poses, got {samples!r}"
         )

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shapemotion.errors import DenominatorError
-from shapemotion.motion.casteljau import _check_control, _check_frame, check_weights
+from shapemotion.motion.casteljau import _check_control, _check_frame, casteljau, check_weights
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
 
@@ -372,8 +372,11 @@ class DerivativeBounds:
         and a C² curve stays within (b − a)²/8 · sup|p''| of its chord (docs/proofs.md).
         """
         h = _up(self.b - self.a)
-        acc = _up(self.d2 + _up(r_max * _up(self.t2 + _up(self.t1 * self.t1))))
-        return _up(_up(_up(h * h) * 0.125) * acc)
+        return _up(_up(_up(h * h) * 0.125) * self.curvature(r_max))
+
+    def curvature(self, r_max: float) -> np.ndarray:
+        """``D2 + r_max·(T2 + T1²)``: bounds |p''| of a point within r_max of the centroid."""
+        return _up(self.d2 + _up(r_max * _up(self.t2 + _up(self.t1 * self.t1))))
 
 
 def _norm_up(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -444,7 +447,12 @@ class CasteljauEnclosure:
         return (*((h * w.recip())[0] for h, w in ((p.hx, p.wx), (p.hy, p.wy), (p.ht, p.wt))),
                 low, level, pair)
 
-    def bounds(self, a, b) -> DerivativeBounds:
+    def poses_at(self, s) -> np.ndarray:
+        """Poses of the motion bounded (:func:`casteljau` with the same arguments)."""
+        return casteljau(self.control, np.atleast_1d(s), e=self.e, weights=self.weights,
+                         frame=self.frame)
+
+    def bounds(self, a, b, *, mean_value: bool = True) -> DerivativeBounds:
         """Proven bounds on the derivatives over the steps ``[a[k], b[k]]``.
 
         Parameters
@@ -457,20 +465,23 @@ class CasteljauEnclosure:
         DerivativeBounds
             ``inf`` for a step where a denominator is not excluded (split it).
 
-        The first derivatives use the tighter of the direct enclosure and the
-        mean-value form ``f'(m) + f''([a, b])·([a, b] − m)`` at the midpoint m.
+        With ``mean_value`` (the default) the first derivatives use the tighter
+        of the direct enclosure and the mean-value form
+        ``f'(m) + f''([a, b])·([a, b] − m)`` at the midpoint m, at twice the cost.
         """
         a, b = _steps(a, b)
         mid = np.clip(0.5 * (a + b), a, b)
         x, y, t, low, level, pair = self._run(parameter(a, b))
-        xm, ym, tm, *_ = self._run(parameter(mid, mid))
+        xm, ym, tm, *_ = self._run(parameter(mid, mid)) if mean_value else (x, y, t)
         off = Iv(_down(a - mid), _up(b - mid))
 
         shape = a.shape
 
         def first(f: Jet, fm: Jet) -> np.ndarray:
-            mv = fm.deriv(1, shape) + f.deriv(2, shape) * off
-            return np.minimum(f.deriv(1, shape).mag(), mv.mag())
+            direct = f.deriv(1, shape).mag()
+            if not mean_value:
+                return direct
+            return np.minimum(direct, (fm.deriv(1, shape) + f.deriv(2, shape) * off).mag())
 
         d1 = _norm_up(first(x, xm), first(y, ym))
         t1 = first(t, tm)
@@ -506,7 +517,7 @@ def _steps(a, b):
 
 
 def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
-                  max_rounds: int = 64) -> DerivativeBounds:
+                  max_rounds: int = 64, mean_value: bool = True) -> DerivativeBounds:
     """Bounds over the steps, splitting those whose denominators are not excluded.
 
     A step whose bound is ``inf`` is halved, again and again, until every
@@ -523,7 +534,7 @@ def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
     a, b = _steps(a, b)
     done: list[DerivativeBounds] = []
     for _ in range(max_rounds):
-        bd = enc.bounds(a, b)
+        bd = enc.bounds(a, b, mean_value=mean_value)
         bad = ~np.isfinite(bd.d1 + bd.t1 + bd.d2 + bd.t2)
         done.append(_select(bd, ~bad))
         if not bad.any():

@@ -1,0 +1,133 @@
+"""A proven bracket ``lower <= A <= upper`` on the area A swept by the continuous motion.
+
+The chord region C (:mod:`shapemotion.measure.region`) is what the body sweeps
+when every vertex runs along its chord between samples. A proven bound δ_k on
+how far any body point strays from its chord over step k (from the motion's
+second derivative, :mod:`shapemotion.motion.enclosure`) turns C into a bracket
+on the true swept region T (docs/proofs.md, "The swept-area bracket"):
+
+- *upper*: every point of T is within δ = max δ_k of C, so
+  ``A <= area(C ⊕ δ) <= area(C) + δ·perimeter(C) + (π/2)·δ²·vertices(C)``;
+- *lower*: T holds the first pose and, for every piece of C that an edge
+  sweeps with a positive Jacobian throughout, the piece less the δ_k-wide
+  strips along its two vertex chords (a degree argument: the true edge's
+  sweep is a homotopy of the chord quad that moves no boundary point by more
+  than δ_k). So ``A >= area(C) − Σ strips − Σ other pieces``.
+
+The premise, not proven here but tested against a brute-force union
+(tests/measure/test_region.py), is that C is the chord motion's swept region
+up to GEOS's rounding; :data:`AREA_ROUNDING` covers that rounding.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import shapely
+
+from shapemotion.measure.pieces import _jacobians
+from shapemotion.measure.region import region_geometry
+from shapemotion.motion.poses import vertices_at
+
+__all__ = ["AREA_ROUNDING", "area_bracket"]
+
+#: Allowance for rounding in the area of C, relative to ``vertices·extent²``:
+#: each term of the shoelace sum carries a few eps of the squared extent.
+AREA_ROUNDING = 64 * np.finfo(float).eps
+
+# Steps share their curvature bound in groups of this many, so that the
+# interval recursion runs on a few dozen wide steps instead of every step
+# (its cost is per call, not per step; δ_k ∝ h_k² stays small).
+_GROUP = 32
+
+
+def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
+    """A bound on |p''| over each step of ``s`` for every point within r_max, shape (N-1,)."""
+    from shapemotion.motion.enclosure import bounded_steps
+
+    n = len(s) - 1
+    g = max(1, n // _GROUP)
+    first = np.arange(0, n, g)
+    last = np.minimum(first + g, n)
+    acc_g = motion.bounds(s[first], s[last], mean_value=False).curvature(r_max)
+    acc = np.repeat(acc_g, np.diff(np.r_[first, n]))
+    bad = ~np.isfinite(acc)
+    if bad.any():
+        # A group too wide to exclude a denominator: bound its steps one by one,
+        # split where needed (raises DenominatorError where it cannot).
+        k = np.flatnonzero(bad)
+        pieces = bounded_steps(motion, s[k], s[k + 1], mean_value=False)
+        step = np.searchsorted(s, pieces.a, side="right") - 1
+        worst = np.zeros(n)
+        np.maximum.at(worst, step, pieces.curvature(r_max))
+        acc[k] = worst[k]
+    return acc
+
+
+def _losses(W: np.ndarray, delta: np.ndarray) -> float:
+    """What the lower bound takes off area(C): strips of full pieces, other pieces whole."""
+    J = _jacobians(W)  # (4, N-1, M)
+    included = J.max(axis=0) > 0
+    full = np.all(J > 0, axis=0)
+    chord = np.hypot(*(W[1:] - W[:-1]).transpose(2, 0, 1))  # (N-1, M): vertex j in step k
+    chords = chord + np.roll(chord, -1, axis=1)  # the piece of edge j runs along j and j+1
+    d = delta[:, None]
+    strips = 2.0 * d * chords + 2.0 * np.pi * d * d
+    # J is affine on the square, so a piece's area is at most max |J| at the corners.
+    whole = np.abs(J).max(axis=0)
+    loss = np.where(full, np.minimum(strips, whole), np.where(included, whole, 0.0))
+    return float(loss.sum())
+
+
+def area_bracket(body: np.ndarray, s: np.ndarray, poses: np.ndarray, motion, r_max: float):
+    """Proven ``(lower, upper, geometry)`` for the swept area on the grid ``s``.
+
+    Parameters
+    ----------
+    body : ndarray, shape (M, 2)
+        Counter-clockwise body polygon without repeated vertices, in the
+        frame the poses place.
+    s, poses : ndarray, shape (N,), (N, 3)
+        Sorted parameters from 0 to 1 and the motion's poses there.
+    motion
+        An enclosure of the same motion, such as
+        :class:`~shapemotion.motion.enclosure.CasteljauEnclosure`.
+    r_max : float
+        Largest distance of a body vertex from the frame origin.
+
+    Returns
+    -------
+    lower, upper : float
+    geometry : shapely geometry
+        The chord region C on this grid.
+    """
+    W = vertices_at(poses, body)
+    geom = region_geometry(W)
+    area = float(geom.area)
+    h = np.diff(s)
+    delta = h * h * 0.125 * _curvature(motion, s, r_max)
+    delta = np.nextafter(delta, np.inf)
+    dmax = float(delta.max(initial=0.0))
+    extent = float(np.max(np.abs(W)))
+    vertices = int(shapely.get_num_coordinates(geom))
+    rounding = AREA_ROUNDING * (vertices + W.shape[0] * W.shape[1]) * extent * extent
+    upper = area + dmax * float(geom.length) + 0.5 * np.pi * dmax * dmax * vertices + rounding
+    lower = max(area - _losses(W, delta) - rounding, 0.0)
+    return lower, float(np.nextafter(upper, np.inf)), geom
+
+
+def refine_bracket(body, s, poses, poses_at: Callable, motion, r_max, rtol, max_samples):
+    """Double the grid until ``(upper − lower)/lower <= rtol`` (or the cap is reached).
+
+    Returns ``(lower, upper, samples)``; each bracket is proven, the finest is kept.
+    """
+    while True:
+        lower, upper, _ = area_bracket(body, s, poses, motion, r_max)
+        if upper - lower <= rtol * lower or 2 * len(s) - 1 > max_samples:
+            return lower, upper, len(s)
+        mid = 0.5 * (s[:-1] + s[1:])
+        new = np.asarray(poses_at(mid), dtype=np.float64)
+        s2, p2 = np.empty(2 * len(s) - 1), np.empty((2 * len(s) - 1, 3))
+        s2[0::2], s2[1::2], p2[0::2], p2[1::2] = s, mid, poses, new
+        s, poses = s2, p2
