@@ -26,7 +26,7 @@ from collections.abc import Callable
 import numpy as np
 import shapely
 
-from shapemotion.measure.pieces import _jacobians
+from shapemotion.measure.pieces import _jacobians, _nonneg
 from shapemotion.measure.region import region_geometry
 from shapemotion.motion.poses import vertices_at
 
@@ -66,18 +66,53 @@ def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
 
 
 def _losses(W: np.ndarray, delta: np.ndarray) -> float:
-    """What the lower bound takes off area(C): strips of full pieces, other pieces whole."""
-    J = _jacobians(W)  # (4, N-1, M)
-    included = J.max(axis=0) > 0
-    full = np.all(J > 0, axis=0)
-    chord = np.hypot(*(W[1:] - W[:-1]).transpose(2, 0, 1))  # (N-1, M): vertex j in step k
-    chords = chord + np.roll(chord, -1, axis=1)  # the piece of edge j runs along j and j+1
+    """What the lower bound takes off area(C), summed over the pieces (docs/proofs.md).
+
+    Piece (k, j) is edge j's sweep over step k, the image of the unit square
+    under the bilinear map P(t, u) whose Jacobian J is bilinear with the corner
+    values of :func:`_jacobians`. On the widest band ``[0, 1] × [ua, ub]`` where
+    J >= 0 the true sweep covers the band's image less two strips of width δ_k
+    along its sides u = ua and u = ub; the rest of ``{J >= 0}`` has area at most
+    ``∫ J⁺``, which is at most the band's width times the largest corner J⁺.
+    """
+    J = _jacobians(W)  # (4, N-1, M): J at (t, u) = (0, 0), (0, 1), (1, 0), (1, 1)
+    J00, J01, J10, J11 = J
+
+    def jplus(t, u):  # J⁺ at (t, u); bilinear, so extremes of J sit at corners
+        j = (1 - t) * ((1 - u) * J00 + u * J01) + t * ((1 - u) * J10 + u * J11)
+        return np.maximum(j, 0.0)
+
+    lo0, hi0, _ = _nonneg(J00, J01)  # J(0, u) >= 0
+    lo1, hi1, _ = _nonneg(J10, J11)  # J(1, u) >= 0
+    # The band, pulled in by 1e-9 where it ends inside the square, so that its
+    # corner values are >= 0 despite the rounding of the zero crossings.
+    ua = np.maximum(lo0, lo1)
+    ub = np.minimum(hi0, hi1)
+    ua = np.where(ua > 0, ua + 1e-9, 0.0)
+    ub = np.where(ub < 1, ub - 1e-9, 1.0)
+    corners = [jplus(t, u) for t in (0.0, 1.0) for u in (ua, ub)]
+    band = (ub > ua) & np.all([J_ > 0 for J_ in _corner_values(J00, J01, J10, J11, ua, ub)],
+                              axis=0)
+    da = np.hypot(*(W[1:] - W[:-1]).transpose(2, 0, 1))  # (N-1, M): chord of vertex j
+    db = np.roll(da, -1, axis=1)  # and of vertex j + 1
     d = delta[:, None]
-    strips = 2.0 * d * chords + 2.0 * np.pi * d * d
-    # J is affine on the square, so a piece's area is at most max |J| at the corners.
-    whole = np.abs(J).max(axis=0)
-    loss = np.where(full, np.minimum(strips, whole), np.where(included, whole, 0.0))
-    return float(loss.sum())
+    side = (1 - ua) * da + ua * db + (1 - ub) * da + ub * db  # chord lengths at ua and ub
+    strips = 2.0 * d * side + 2.0 * np.pi * d * d
+    below = ua * np.maximum(np.maximum(jplus(0.0, 0.0), jplus(1.0, 0.0)),
+                            np.maximum(corners[0], corners[2]))
+    above = (1 - ub) * np.maximum(np.maximum(jplus(0.0, 1.0), jplus(1.0, 1.0)),
+                                  np.maximum(corners[1], corners[3]))
+    whole = np.max(np.maximum(J, 0.0), axis=0)  # ∫ J⁺ over the square
+    loss = np.where(band, np.minimum(strips + below + above, whole), whole)
+    return float(np.sum(np.where(J.max(axis=0) > 0, loss, 0.0))) * (1 + 1e-9)
+
+
+def _corner_values(J00, J01, J10, J11, ua, ub):
+    """J at the four corners of the band ``[0, 1] × [ua, ub]``."""
+    out = []
+    for u in (ua, ub):
+        out += [(1 - u) * J00 + u * J01, (1 - u) * J10 + u * J11]
+    return out
 
 
 def area_bracket(body: np.ndarray, s: np.ndarray, poses: np.ndarray, motion, r_max: float):

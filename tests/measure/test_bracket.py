@@ -1,0 +1,88 @@
+"""Tests of the proven swept-area bracket (shapemotion.measure.bracket).
+
+Closed forms (worked in tests/measure/test_swept.py) must lie inside the bracket;
+for random de Casteljau motions, a 16,385-sample chord area (error ~1e-8, far
+below the bracket's 1e-3 width) must lie inside it too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from measure.cases import PLANK, SQUARE, SQUARE_45, plank_spin_area, rect
+from shapemotion.errors import DenominatorError
+from shapemotion.measure import swept_region
+from shapemotion.motion.enclosure import CasteljauEnclosure
+
+DEG = math.pi / 180
+
+
+def bracketed(vertices, control, e=1.0, weights=None, frame="start", **kw):
+    enc = CasteljauEnclosure(control, e=e, weights=weights, frame=frame)
+    return swept_region(vertices, enc.poses_at, bracket=enc, **kw), enc
+
+
+@pytest.mark.parametrize(
+    ("vertices", "control", "exact"),
+    [
+        # 2 × 1 rectangle along x by 5 (e = 1: a straight line): 2 + 5·1 = 7.
+        (rect(2, 1), [[0, 0, 0], [5, 0, 0]], 7.0),
+        # the square of half-side 1 turning 45° about its centre (d ≡ 0 for any e)
+        (SQUARE, [[0, 0, 0], [0, 0, math.pi / 4]], SQUARE_45),
+        # the 4 × 0.2 plank turning a quarter turn about its centroid
+        (PLANK, [[1, 2, 0], [1, 2, math.pi / 2]], plank_spin_area()),
+    ],
+)
+@pytest.mark.parametrize("samples", [None, 101])
+def test_closed_forms_lie_inside(vertices, control, exact, samples):
+    r, _ = bracketed(vertices, control, e=0.4, samples=samples)
+    lower, upper = r.area_bounds
+    assert lower <= exact <= upper
+    assert upper - lower <= 1e-3 * lower  # refined to the default bracket_rtol
+    assert lower <= r.area <= upper
+
+
+def test_refines_until_within_rtol():
+    # 5 samples of a curved, turning motion: far too coarse for 1e-4, so the
+    # bracket must refine its own grid; the width then meets the request.
+    ctrl = [[2, 4, 0], [8, 15, -30 * DEG], [20, 10, -60 * DEG]]
+    coarse, _ = bracketed(rect(4, 0.4), ctrl, e=0.1, weights=(1, 5, 1), samples=5,
+                          bracket_rtol=1e-4)
+    lower, upper = coarse.area_bounds
+    assert upper - lower <= 1e-4 * lower
+    fine, _ = bracketed(rect(4, 0.4), ctrl, e=0.1, weights=(1, 5, 1), samples=16385)
+    assert lower <= fine.area <= upper
+
+
+poses = st.tuples(st.floats(-10, 10), st.floats(-10, 10), st.floats(-3, 3))
+
+
+@settings(max_examples=12)
+@given(st.lists(poses, min_size=2, max_size=4), st.floats(0.1, 1.0),
+       st.sampled_from(["start", "world"]), st.integers(0, 2**31))
+def test_a_fine_reference_lies_inside(ctrl, e, frame, seed):
+    ctrl = np.array(ctrl)
+    w = np.exp(np.random.default_rng(seed).uniform(-1, 1, len(ctrl)))
+    try:
+        r, enc = bracketed(rect(2, 0.5), ctrl, e=e, weights=w, frame=frame)
+    except DenominatorError:
+        return
+    lower, upper = r.area_bounds
+    ref = swept_region(rect(2, 0.5), enc.poses_at, samples=16385)
+    # the reference's own chord error is ~h² ≈ 4e-9 relative, far inside 1e-3
+    assert lower <= ref.area * (1 + 1e-7) and ref.area * (1 - 1e-7) <= upper
+    assert lower <= r.area <= upper
+
+
+def test_bracket_needs_a_callable_and_a_positive_rtol():
+    enc = CasteljauEnclosure([[0, 0, 0], [1, 0, 0]], e=1.0)
+    with pytest.raises(ValueError, match="bracket"):
+        swept_region(rect(1, 1), [[0, 0, 0], [1, 0, 0]], bracket=enc)
+    with pytest.raises(ValueError, match="bracket_rtol"):
+        swept_region(rect(1, 1), enc.poses_at, bracket=enc, bracket_rtol=0.0)
+    assert swept_region(rect(1, 1), enc.poses_at).area_bounds is None
