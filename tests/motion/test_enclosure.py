@@ -222,3 +222,35 @@ def test_bad_steps_name_the_argument():
         enc.bounds([0.0, 0.1], [0.5])
     with pytest.raises(ValueError, match="e"):
         CasteljauEnclosure([[0, 0, 0], [1, 0, 0]], e=2.0)
+
+
+def test_the_richardson_estimate_misses_a_spike_the_proven_bound_does_not():
+    # θ12 = 150°, e = 0.1: c = 0.99·sin²75°, f_y peaks at s* = sqrt(1/(2c)) with
+    # f_y = 1/sqrt(4c(1 − c)) ≈ 1.883. With weights (1, w1) the y weight is
+    # 1 − (1 − w1)·f_y; w1 = 1 − (1 − ε)/f_y,max puts its minimum at ε = 1e-7,
+    # so y = hy/W_y spikes to ~4e7 and back within |s − s*| ~ 1e-4, between the
+    # five points at which path_bound looks at a step of 0.01 (sub-steps 0.0025).
+    from shapemotion.sim import Track, path_bound
+
+    e = 0.1
+    ctrl = np.array([[0.0, 0.0, 0.0], [10.0, 5.0, 150 * DEG]])
+    c = (1 - e * e) * math.sin(75 * DEG) ** 2
+    peak_s, fy_max = math.sqrt(1 / (2 * c)), 1 / math.sqrt(4 * c * (1 - c))
+    w = [1.0, 1 - (1 - 1e-7) / fy_max]
+
+    def poses(s):
+        return casteljau(ctrl, s, e=e, weights=w)
+
+    box = np.array([[-1, -0.5], [1, -0.5], [1, 0.5], [-1, 0.5]], dtype=float)
+    track = Track(name="spike", pieces=(box,), r_max=math.hypot(1, 0.5), poses_at=poses,
+                  samples=101, tolerance=1e-3)
+    a = peak_s - 0.37 * 0.01
+    b = a + 0.01
+    estimate = path_bound(track, [a], [b])[0]
+    # A chord sum on a dense grid is a lower bound on the true path length.
+    s = np.unique(np.r_[np.linspace(a, b, 100_001), peak_s + np.linspace(-1e-3, 1e-3, 200_001)])
+    d = np.diff(poses(s), axis=0)
+    dense = float(np.sum(np.hypot(d[:, 0], d[:, 1]) + track.r_max * np.abs(d[:, 2])))
+    assert estimate < 0.95 * dense  # today's estimate is wrong on this step
+    proven = bounded_steps(CasteljauEnclosure(ctrl, e=e, weights=w), [a], [b])
+    assert proven.travel(track.r_max).sum() >= dense
