@@ -141,15 +141,16 @@ def area_bracket(body: np.ndarray, s: np.ndarray, poses: np.ndarray, motion, r_m
     geom = region_geometry(W)
     area = float(geom.area)
     h = np.diff(s)
-    delta = h * h * 0.125 * _curvature(motion, s, r_max)
-    delta = np.nextafter(delta, np.inf)
+    # (1 + 1e-12) covers the few roundings of these products and sums, each
+    # within 2^-53 relative (the same below).
+    delta = h * h * 0.125 * _curvature(motion, s, r_max) * (1 + 1e-12)
     dmax = float(delta.max(initial=0.0))
     extent = float(np.max(np.abs(W)))
     vertices = int(shapely.get_num_coordinates(geom))
     rounding = AREA_ROUNDING * (vertices + W.shape[0] * W.shape[1]) * extent * extent
     upper = area + dmax * float(geom.length) + 0.5 * np.pi * dmax * dmax * vertices + rounding
-    lower = max(area - _losses(W, delta) - rounding, 0.0)
-    return lower, float(np.nextafter(upper, np.inf)), geom
+    lower = max((area - _losses(W, delta) - rounding) * (1 - 1e-12), 0.0)
+    return lower, upper * (1 + 1e-12), geom
 
 
 def refine_bracket(body, s, poses, poses_at: Callable, motion, r_max, rtol, max_samples):

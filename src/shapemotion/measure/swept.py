@@ -288,11 +288,7 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
     body = _body(vertices)
     rtol = number(rtol, "rtol", positive=True)
     n = _samples(samples)
-    if bracket is not None:
-        bracket_rtol = number(bracket_rtol, "bracket_rtol", positive=True)
-        if not callable(poses_at):
-            raise ValueError("bracket: needs poses_at as a callable (the grid gets refined), "
-                             "got an array of poses")
+    bracket_rtol = bracket_rtol if bracket is None else _check_bracket(poses_at, bracket_rtol)
     if not callable(poses_at):
         return _from_array(body, poses_at, samples)
     if n is None:
@@ -304,6 +300,13 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
     if bracket is None:
         return region
     return _bracketed(region, body, s, poses, poses_at, bracket, bracket_rtol)
+
+
+def _check_bracket(poses_at, bracket_rtol) -> float:
+    if not callable(poses_at):
+        raise ValueError("bracket: needs poses_at as a callable (the grid gets refined), "
+                         "got an array of poses")
+    return number(bracket_rtol, "bracket_rtol", positive=True)
 
 
 def _from_array(body: np.ndarray, poses_at, samples) -> SweptRegion:

@@ -23,8 +23,8 @@ mpmath's ``iv`` is scalar too; both would cost seconds for thousands of steps.
 This is a few vectorised numpy operations per interval operation.
 
 Floating-point assumptions (docs/proofs.md): IEEE 754 binary64 with
-round-to-nearest, so +, −, ×, ÷ and sqrt are correctly rounded and one
-``np.nextafter`` outward contains the exact result; ``np.cos`` and ``np.sin``
+round-to-nearest, so +, −, ×, ÷ and sqrt are correctly rounded and a small
+outward move of each result (see ``_pad``) contains the exact result; ``np.cos`` and ``np.sin``
 are within :data:`TRIG_ERROR` of the true value for ``|x| <= 2**20`` (wider
 arguments get [−1, 1]).
 
@@ -40,6 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from shapemotion.errors import DenominatorError
+
+# The same argument checks as casteljau's, so that both speak with one voice.
 from shapemotion.motion.casteljau import _check_control, _check_frame, casteljau, check_weights
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
@@ -94,9 +96,10 @@ def _up(x):
 class Iv:
     """Intervals ``[lo, hi]``, elementwise over arrays, rounded outward.
 
-    Every operation widens its rounded result by one ulp on each side, so for
-    correctly rounded operations (IEEE 754) the exact result of the operation
-    on any points of the operands lies inside. NaN marks an interval that is
+    Every operation moves the ends of its rounded result outward by
+    ``|r|·2^-51 + 2^-1021`` (more than the rounding error of a correctly rounded
+    IEEE 754 operation), so the exact result of the operation on any points of
+    the operands lies inside. NaN marks an interval that is
     not known (an operation outside its domain); it propagates.
     """
 
@@ -397,8 +400,8 @@ class CasteljauEnclosure:
     --------
     >>> enc = CasteljauEnclosure([[0, 0, 0], [10, 0, 0]], e=1.0)
     >>> b = enc.bounds([0.0], [1.0])  # a straight line at speed 10
-    >>> bool(10.0 <= b.d1[0] < 10.0 + 1e-12), float(b.t1[0])
-    (True, 0.0)
+    >>> bool(10.0 <= b.d1[0] < 10.0 + 1e-12), bool(b.t1[0] < 1e-300)  # θ' = 0
+    (True, True)
     """
 
     def __init__(self, control, *, e, weights=None, frame: str = "start"):
