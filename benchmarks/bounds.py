@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shapemotion.motion.enclosure import CasteljauEnclosure, bounded_steps
+from shapemotion.motion.enclosure import CasteljauEnclosure, step_travel
 from shapemotion.pipeline import prepare_mover
 from shapemotion.scenario import load_scenario
 
@@ -42,16 +42,6 @@ def true_travel(enc: CasteljauEnclosure, s: np.ndarray, r_max: float) -> np.ndar
     return out
 
 
-def proven_travel(enc: CasteljauEnclosure, s: np.ndarray, r_max: float, k: int) -> np.ndarray:
-    """The proven bound per step, each step cut into k equal pieces (split further if needed)."""
-    n = len(s) - 1
-    f = np.linspace(0.0, 1.0, k + 1)
-    cuts = (s[:-1, None] + np.diff(s)[:, None] * f[None, :])
-    pieces = bounded_steps(enc, cuts[:, :-1].ravel(), cuts[:, 1:].ravel())
-    step = np.clip(np.searchsorted(s, pieces.a, side="right") - 1, 0, n - 1)
-    return np.bincount(step, weights=pieces.travel(r_max), minlength=n)
-
-
 def main():
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
@@ -69,7 +59,7 @@ def main():
             true = true_travel(enc, s, p.body.r_max)
             row = []
             for k in PIECES:
-                proven = proven_travel(enc, s, p.body.r_max, k)
+                proven = step_travel(enc, s, p.body.r_max, pieces=k)
                 moving = true > 1e-12
                 r = proven[moving] / true[moving]
                 assert np.all(r >= 1.0 - 1e-7), (path.name, mover.name, r.min())
@@ -77,7 +67,7 @@ def main():
                 times = []
                 for _ in range(REPEATS):
                     t0 = time.perf_counter()
-                    proven_travel(enc, s, p.body.r_max, k)
+                    step_travel(enc, s, p.body.r_max, pieces=k)
                     times.append(time.perf_counter() - t0)
                 per_step[k].append(statistics.median(times) / (len(s) - 1))
                 row.append(float(r.max()))

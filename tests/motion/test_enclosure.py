@@ -26,6 +26,7 @@ from shapemotion.motion.enclosure import (
     iv_cos,
     iv_sin,
     parameter,
+    step_travel,
 )
 
 DEG = math.pi / 180
@@ -254,3 +255,18 @@ def test_the_richardson_estimate_misses_a_spike_the_proven_bound_does_not():
     assert estimate < 0.95 * dense  # today's estimate is wrong on this step
     proven = bounded_steps(CasteljauEnclosure(ctrl, e=e, weights=w), [a], [b])
     assert proven.travel(track.r_max).sum() >= dense
+
+
+def test_step_travel_bounds_the_dense_travel_and_tightens_with_pieces():
+    # The paper's three-pose plank (r_max = hypot(2, 0.2)) on 101 uniform samples:
+    # a chord sum on 1,000 sub-steps per step is a lower bound on each step's travel.
+    r_max = math.hypot(2.0, 0.2)
+    enc = CasteljauEnclosure(PAPER_THREE, e=0.1, weights=(1, 5, 1))
+    s = np.linspace(0.0, 1.0, 101)
+    one, four = step_travel(enc, s, r_max), step_travel(enc, s, r_max, pieces=4)
+    f = np.linspace(0.0, 1.0, 1001)
+    for k in range(100):
+        d = np.diff(enc.poses_at(s[k] + (s[k + 1] - s[k]) * f), axis=0)
+        dense = np.sum(np.hypot(d[:, 0], d[:, 1]) + r_max * np.abs(d[:, 2]))
+        assert dense <= four[k] <= one[k] * (1 + 1e-12)
+        assert four[k] <= 1.5 * dense  # the tightness target, with room

@@ -54,6 +54,7 @@ __all__ = [
     "Jet",
     "blend",
     "bounded_steps",
+    "step_travel",
 ]
 
 #: Assumed bound on ``|np.cos(x) − cos(x)|`` and ``|np.sin(x) − sin(x)|`` for
@@ -562,3 +563,35 @@ def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
 
 def _select(bd: DerivativeBounds, keep: np.ndarray) -> DerivativeBounds:
     return DerivativeBounds(**{f: getattr(bd, f)[keep] for f in bd.__dataclass_fields__})
+
+
+def step_travel(enc: CasteljauEnclosure, s, r_max: float, *, pieces: int = 1) -> np.ndarray:
+    """Proven longest path of a point within ``r_max`` over each step of the grid ``s``.
+
+    Each step is cut into ``pieces`` equal parts (tighter: the bound uses the
+    largest speed on each part), split further where a denominator is not
+    excluded (:func:`bounded_steps`, which may raise DenominatorError).
+
+    Parameters
+    ----------
+    s : array_like, shape (N,)
+        Sorted parameters in [0, 1].
+
+    Returns
+    -------
+    ndarray, shape (N-1,)
+
+    Examples
+    --------
+    >>> enc = CasteljauEnclosure([[0, 0, 0], [3, 4, 0]], e=1.0)  # |d'| = 5
+    >>> bool(np.allclose(step_travel(enc, [0.0, 0.5, 1.0], 1.0), 2.5))
+    True
+    """
+    s = np.asarray(s, dtype=np.float64)
+    n = len(s) - 1
+    f = np.linspace(0.0, 1.0, pieces + 1)
+    cuts = s[:-1, None] + np.diff(s)[:, None] * f[None, :]
+    cuts[:, -1] = s[1:]  # the pieces cover each step exactly
+    bd = bounded_steps(enc, cuts[:, :-1].ravel(), cuts[:, 1:].ravel())
+    step = np.clip(np.searchsorted(s, bd.a, side="right") - 1, 0, n - 1)
+    return np.bincount(step, weights=bd.travel(r_max), minlength=n)
