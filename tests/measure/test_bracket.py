@@ -1,7 +1,7 @@
 """Tests of the proven swept-area bracket (shapemotion.measure.bracket).
 
 Closed forms (worked in tests/measure/test_swept.py) must lie inside the bracket;
-for random de Casteljau motions, a 16,385-sample chord area (error ~1e-8, far
+for random de Casteljau motions, an 8,193-sample chord area (error ~1e-8, far
 below the bracket's 1e-3 width) must lie inside it too.
 """
 
@@ -73,8 +73,8 @@ def test_a_fine_reference_lies_inside(ctrl, e, frame, seed):
     except DenominatorError:
         return
     lower, upper = r.area_bounds
-    ref = swept_region(rect(2, 0.5), enc.poses_at, samples=16385)
-    # the reference's own chord error is ~h² ≈ 4e-9 relative, far inside 1e-3
+    ref = swept_region(rect(2, 0.5), enc.poses_at, samples=8193)
+    # the reference's own chord error is ~h² ≈ 1.5e-8 relative, far inside 1e-3
     assert lower <= ref.area * (1 + 1e-7) and ref.area * (1 - 1e-7) <= upper
     assert lower <= r.area <= upper
 

@@ -164,10 +164,10 @@ def test_denominator_is_split_then_reported():
     with pytest.raises(DenominatorError) as info:
         bounded_steps(enc, [0.0], [1.0], min_step=1e-6)
     lo, hi = info.value.s_interval
-    assert hi - lo <= 1e-6
-    # the piece reported is where W_y = 1 − 0.6·f_y(s) is (at most just above) zero
+    assert lo <= info.value.s <= hi and info.value.weight <= 0
+    # the s reported is where W_y = 1 − 0.6·f_y(s) is (at most just above) zero
     c = (1 - 0.01) * math.sin(75 * DEG) ** 2
-    s = 0.5 * (lo + hi)
+    s = info.value.s
     fy = s * math.sqrt((1 - s * s * c) / (1 - c))
     assert 1 - 0.6 * fy < 1e-3
 

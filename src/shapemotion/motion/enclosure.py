@@ -42,7 +42,13 @@ import numpy as np
 from shapemotion.errors import DenominatorError
 
 # The same argument checks as casteljau's, so that both speak with one voice.
-from shapemotion.motion.casteljau import _check_control, _check_frame, casteljau, check_weights
+from shapemotion.motion.casteljau import (
+    W_MIN_REL,
+    _check_control,
+    _check_frame,
+    casteljau,
+    check_weights,
+)
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
 
@@ -531,9 +537,11 @@ def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
     Raises
     ------
     DenominatorError
-        When a piece no wider than ``min_step`` still cannot exclude a zero
-        running weight: the motion (numerically) goes to infinity there. Its
-        ``s`` is the piece's midpoint and ``s_interval`` the piece.
+        When a piece's midpoint has a y weight at or below casteljau's
+        vanishing threshold, or a piece no wider than ``min_step`` still
+        cannot exclude a zero running weight: the motion (numerically) goes to
+        infinity there. Its ``s`` is the piece's midpoint and ``s_interval``
+        the piece.
     """
     a, b = _steps(a, b)
     done: list[DerivativeBounds] = []
@@ -543,12 +551,17 @@ def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
         done.append(_select(bd, ~bad))
         if not bad.any():
             break
-        narrow = bad & (b - a <= min_step)
-        if narrow.any():
-            k = int(np.argmax(narrow))
+        # A piece whose midpoint already has a vanished y weight (as casteljau
+        # judges it) is reported at once, instead of being halved to min_step.
+        mid_all = 0.5 * (a + b)
+        at_mid = np.full(len(a), np.inf)
+        at_mid[bad] = enc.bounds(mid_all[bad], mid_all[bad], mean_value=False).weight_low
+        stop = bad & ((b - a <= min_step) | (at_mid <= W_MIN_REL * float(enc.weights.max())))
+        if stop.any():
+            k = int(np.argmax(stop))
             i = int(bd.pair[k])
-            exc = DenominatorError("y", int(bd.level[k]) or 1, (i, i + 1),
-                                   float(0.5 * (a[k] + b[k])), float(bd.weight_low[k]))
+            exc = DenominatorError("y", int(bd.level[k]) or 1, (i, i + 1), float(mid_all[k]),
+                                   float(min(at_mid[k], bd.weight_low[k])))
             exc.s_interval = (float(a[k]), float(b[k]))
             raise exc
         mid = 0.5 * (a[bad] + b[bad])
