@@ -270,3 +270,56 @@ def test_step_travel_bounds_the_dense_travel_and_tightens_with_pieces():
         dense = np.sum(np.hypot(d[:, 0], d[:, 1]) + r_max * np.abs(d[:, 2]))
         assert dense <= four[k] <= one[k] * (1 + 1e-12)
         assert four[k] <= 1.5 * dense  # the tightness target, with room
+
+
+def _decimal_cos_sin(x: float):
+    """cos x and sin x to ~40 digits: Machin's π, reduction by π/2, Taylor series."""
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 60
+
+        def atan_inv(n):  # atan(1/n) = Σ (−1)^k / ((2k+1) n^(2k+1))
+            total, term, k, n2 = Decimal(0), Decimal(1) / n, 0, n * n
+            while term > Decimal(10) ** -58:
+                total += term / (2 * k + 1) if k % 2 == 0 else -term / (2 * k + 1)
+                term /= n2
+                k += 1
+            return total
+
+        pi = 16 * atan_inv(5) - 4 * atan_inv(239)
+        d = Decimal(x)  # exact
+        q = int((d / (pi / 2)).to_integral_value())
+        r = d - q * (pi / 2)
+        c, s, term, k = Decimal(0), Decimal(0), Decimal(1), 0
+        while abs(term) > Decimal(10) ** -58:  # term = r^k / k!
+            if k % 4 == 0:
+                c += term
+            elif k % 4 == 1:
+                s += term
+            elif k % 4 == 2:
+                c -= term
+            else:
+                s -= term
+            k += 1
+            term = term * r / k
+        return [(c, s), (-s, c), (-c, -s), (s, -c)][q % 4]
+
+
+def test_numpy_trig_meets_the_assumed_accuracy():
+    # Assumption 2 of docs/proofs.md, checked on this platform against a
+    # 60-digit decimal evaluation: random arguments up to 2^20, and arguments
+    # next to multiples of π/2 where the reduction is hardest.
+    from decimal import Decimal
+
+    from shapemotion.motion.enclosure import TRIG_ERROR
+
+    rng = np.random.default_rng(7)
+    xs = np.r_[rng.uniform(-8, 8, 150), rng.uniform(-2.0**20, 2.0**20, 150),
+               np.arange(1, 60) * (np.pi / 2)]
+    worst = 0.0
+    for x in xs:
+        c, s = _decimal_cos_sin(float(x))
+        for got, exact in ((np.cos(x), c), (np.sin(x), s)):
+            worst = max(worst, float(abs(Decimal(float(got)) - exact)))
+    assert worst <= TRIG_ERROR / 2
