@@ -54,7 +54,10 @@ def violations(bounds, ctrl, e, w, frame, points=41):
         if not np.isfinite(bounds.d1[k]):
             continue
         s = np.linspace(a, b, points)
-        d1, t1, d2, t2, s_used = derivatives(ctrl, s, e, w, frame)
+        try:
+            d1, t1, d2, t2, s_used = derivatives(ctrl, s, e, w, frame)
+        except DenominatorError:  # a difference point beyond the motion's end of life
+            continue
         inside = (s_used >= a) & (s_used <= b)
         scale = float(np.abs(np.asarray(ctrl)[:, :2]).max()) + 1.0
         for name, got, bound, tol in (("d1", d1, bounds.d1[k], 1e-6 * scale),
@@ -75,7 +78,8 @@ def motions(draw):
     n = draw(st.integers(1, 6))
     ctrl = np.array(draw(st.lists(poses, min_size=n + 1, max_size=n + 1)))
     e = draw(st.floats(0.05, 1.0))
-    w = np.exp(draw(st.lists(st.floats(-2.0, 2.0), min_size=n + 1, max_size=n + 1)))
+    # log-weights within ±ln(1e4)/2: ratios up to the supported 1e4
+    w = np.exp(draw(st.lists(st.floats(-4.6, 4.6), min_size=n + 1, max_size=n + 1)))
     frame = draw(st.sampled_from(["start", "world"]))
     a = draw(st.floats(0.0, 0.9))
     width = draw(st.sampled_from([1e-3, 1e-2, 0.05]))
