@@ -36,10 +36,11 @@ __all__ = ["AREA_ROUNDING", "area_bracket"]
 #: each term of the shoelace sum carries a few eps of the squared extent.
 AREA_ROUNDING = 64 * np.finfo(float).eps
 
-# Steps share their curvature bound in groups of this many, so that the
-# interval recursion runs on a few dozen wide steps instead of every step
-# (its cost is per call, not per step; δ_k ∝ h_k² stays small).
-_GROUP = 32
+# Steps share their curvature bound in groups of this many consecutive steps:
+# the interval recursion then runs on fewer, wider steps (its cost grows with
+# the count), while a group still narrows as the grid is refined, so that the
+# bound's overestimation on a wide group cannot stall the refinement.
+_GROUP = 8
 
 
 def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
@@ -47,9 +48,8 @@ def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
     from shapemotion.motion.enclosure import bounded_steps
 
     n = len(s) - 1
-    g = max(1, n // _GROUP)
-    first = np.arange(0, n, g)
-    last = np.minimum(first + g, n)
+    first = np.arange(0, n, _GROUP)
+    last = np.minimum(first + _GROUP, n)
     acc_g = motion.bounds(s[first], s[last], mean_value=False).curvature(r_max)
     acc = np.repeat(acc_g, np.diff(np.r_[first, n]))
     bad = ~np.isfinite(acc)
