@@ -9,6 +9,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from shapemotion.errors import InputError
 from shapemotion.geometry import outline
 from shapemotion.measure.swept import SweptRegion
 from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
@@ -55,13 +56,13 @@ def obstacle_geometry(shape) -> BaseGeometry:
         try:
             r = float(shape.radius)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"Segment.radius: must be a number, got {shape.radius!r}") from exc
+            raise InputError(f"Segment.radius: must be a number, got {shape.radius!r}") from exc
         if not (math.isfinite(r) and r >= 0):
-            raise ValueError(f"Segment.radius: must be finite and >= 0, got {shape.radius!r}")
+            raise InputError(f"Segment.radius: must be finite and >= 0, got {shape.radius!r}")
         if r == 0:
             pts = np.array([shape.a, shape.b], dtype=np.float64)
             if pts.shape != (2, 2) or not np.all(np.isfinite(pts)):
-                raise ValueError(f"Segment: expected finite a, b = (x, y), got {shape!r}")
+                raise InputError(f"Segment: expected finite a, b = (x, y), got {shape!r}")
             if np.array_equal(pts[0], pts[1]):
                 return shapely.Point(pts[0])
             return shapely.LineString(pts)
@@ -70,7 +71,7 @@ def obstacle_geometry(shape) -> BaseGeometry:
         return shapely.Polygon(outline(shape, segments=ROUND_SEGMENTS))
     if isinstance(shape, Box | PolygonShape | Ellipse):
         return shapely.Polygon(outline(shape))
-    raise ValueError(
+    raise InputError(
         f"shape: expected a Box, PolygonShape, Ellipse, Circle or Segment, got {shape!r}"
     )
 
@@ -101,9 +102,9 @@ def swept_overlap_area(region, obstacle_geoms) -> float:
     elif isinstance(region, BaseGeometry):
         geom = region
     else:
-        raise ValueError(f"region: expected a SweptRegion or a shapely geometry, got {region!r}")
+        raise InputError(f"region: expected a SweptRegion or a shapely geometry, got {region!r}")
     if isinstance(obstacle_geoms, BaseGeometry) or not isinstance(obstacle_geoms, Iterable):
-        raise ValueError(
+        raise InputError(
             f"obstacle_geoms: expected an iterable of geometries, got {obstacle_geoms!r}"
         )
     geoms = []
@@ -113,7 +114,7 @@ def swept_overlap_area(region, obstacle_geoms) -> float:
         elif isinstance(g, Box | PolygonShape | Ellipse | Circle | Segment):
             geoms.append(obstacle_geometry(g))
         else:
-            raise ValueError(f"obstacle_geoms[{i}]: expected a shapely geometry, got {g!r}")
+            raise InputError(f"obstacle_geoms[{i}]: expected a shapely geometry, got {g!r}")
     if not geoms:
         return 0.0
     union = shapely.union_all(np.asarray(geoms, dtype=object))

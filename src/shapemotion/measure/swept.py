@@ -25,6 +25,7 @@ import numpy as np
 from shapely.geometry.base import BaseGeometry
 
 from shapemotion._validate import number
+from shapemotion.errors import InputError
 from shapemotion.geometry import validate_polygon
 from shapemotion.measure.bracket import refine_bracket
 from shapemotion.measure.region import region_geometry
@@ -92,10 +93,10 @@ def _samples(samples) -> int | None:
     if samples is None:
         return None
     if isinstance(samples, bool) or not isinstance(samples, int | np.integer):
-        raise ValueError(f"samples: must be an integer or None, got {samples!r}")
+        raise InputError(f"samples: must be an integer or None, got {samples!r}")
     n = int(samples)
     if not 2 <= n <= MAX_SAMPLES:
-        raise ValueError(f"samples: must be in [2, {MAX_SAMPLES}], got {n}")
+        raise InputError(f"samples: must be in [2, {MAX_SAMPLES}], got {n}")
     return n
 
 
@@ -105,15 +106,15 @@ def _call(poses_at: Callable, s: np.ndarray) -> np.ndarray:
     try:
         arr = np.asarray(out, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"poses_at: must return numbers of shape (K, 3), got {out!r}") from exc
+        raise InputError(f"poses_at: must return numbers of shape (K, 3), got {out!r}") from exc
     if arr.shape != (len(s), 3):
-        raise ValueError(
+        raise InputError(
             f"poses_at: for s of shape ({len(s)},) it must return shape ({len(s)}, 3), "
             f"got {arr.shape}"
         )
     if not np.all(np.isfinite(arr)):
         i, j = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"poses_at(s)[{i}][{j}]: must be finite at s = {s[i]!r}, got {arr[i, j]}")
+        raise InputError(f"poses_at(s)[{i}][{j}]: must be finite at s = {s[i]!r}, got {arr[i, j]}")
     return arr
 
 
@@ -304,20 +305,20 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
 
 def _check_bracket(poses_at, bracket_rtol) -> float:
     if not callable(poses_at):
-        raise ValueError("bracket: needs poses_at as a callable (the grid gets refined), "
+        raise InputError("bracket: needs poses_at as a callable (the grid gets refined), "
                          "got an array of poses")
     return number(bracket_rtol, "bracket_rtol", positive=True)
 
 
 def _from_array(body: np.ndarray, poses_at, samples) -> SweptRegion:
     if samples is not None:
-        raise ValueError(
+        raise InputError(
             f"samples: must be None when poses_at is an array of poses, got {samples!r}"
         )
     try:
         poses = as_poses(poses_at, "poses_at")
     except ValueError as exc:
-        raise ValueError(
+        raise InputError(
             f"{exc} (poses_at must be a callable s -> (K, 3) poses or an (N, 3) array)"
         ) from None
     return _fixed(body, poses)
