@@ -230,7 +230,7 @@ def test_scalar_s_returns_one_pose(paper_three):
         ({"control": [[0, 0, 0]]}, "at least 2 control poses"),
         ({"control": [[0, 0], [1, 1]]}, r"control: expected shape \(N, 3\)"),
         ({"control": [[0, 0, 0], [1, np.nan, 0]]}, r"control\[1\]\[1\]: must be finite"),
-        ({"frame": "local"}, "frame: must be one of 'start', 'world', got 'local'"),
+        ({"frame": "local"}, "frame: must be one of 'start', 'world', 'pair', got 'local'"),
     ],
 )
 def test_bad_input_names_argument_and_value(kw, match):
