@@ -28,6 +28,9 @@ def check_e(e, name: str = "e") -> float:
         )
     if val <= 0.0:
         raise ValueError(f"{name}: must be in (0, 1], got {val}")
+    if val * val < np.finfo(np.float64).tiny:
+        # Eq. (25) divides by e² + c, which is 0/0 at θ12 = 0 once e² underflows.
+        raise ValueError(f"{name}: must be at least 1.5e-154 (e² underflows), got {val:g}")
     return val
 
 
