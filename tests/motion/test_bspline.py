@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
-from motion._motion_helpers import FRAMES, random_control, random_knots
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline
 
+from motion._motion_helpers import FRAMES, random_control, random_knots
 from shapemotion.errors import DenominatorError
 from shapemotion.motion import bspline, casteljau, clamped_uniform_knots, compose
 from shapemotion.motion.bspline import check_knots

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from motion._motion_helpers import (
     FRAMES,
     assert_rel,
@@ -10,7 +11,6 @@ from motion._motion_helpers import (
     random_control,
     random_knots,
 )
-
 from shapemotion.motion import bspline, casteljau, interpolants, motion_poses, through
 
 H = 1e-4  # fourth-order differences: truncation ~H⁴, rounding ~1e-16/H, both < 1e-10
@@ -71,8 +71,8 @@ def test_derivatives_at_knots_joins_and_ends(seed):
         if name.startswith("through"):
             assert_rel(d[1][1:], forward_diff(value(f), breaks, -H), 1e-7, f"{name} C1")
         end = f(np.array([1.0]), 2)
-        back = lambda s, g=value(f): g(1.0 - s)  # noqa: E731 - mirror s to differentiate at 1
-        assert_rel(-end[1], forward_diff(back, np.array([0.0]), H), 1e-7, f"{name} end")
+        # at s = 1 the left-sided difference (step −H)
+        assert_rel(end[1], forward_diff(value(f), np.array([1.0]), -H), 1e-7, f"{name} end")
 
 
 def test_two_pose_derivative_closed_form():

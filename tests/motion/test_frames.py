@@ -3,8 +3,8 @@
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
-from motion._motion_helpers import random_control
 
+from motion._motion_helpers import random_control
 from shapemotion.errors import DenominatorError
 from shapemotion.motion import casteljau, compose, interpolants, rational_bezier
 

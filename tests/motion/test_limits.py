@@ -76,5 +76,5 @@ def test_vanishing_denominator_raises_without_warnings(fn):
 def test_tiny_e_gives_finite_poses_or_an_error():
     # e = 1e-200 squares to zero: Eq. (25) would be 0/0 at θ12 = 0. The e check refuses
     # it by name instead of returning NaN.
-    with pytest.raises(ValueError, match="e: .*e² underflows"):
+    with pytest.raises(ValueError, match=r"e: .*e² underflows"):
         through([[0, 0, 0], [1, 0, 0]], 0.5, e=1e-200)

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from motion._motion_helpers import FRAMES, random_control
 
+from motion._motion_helpers import FRAMES, random_control
 from shapemotion.motion import catmull_rom_tangents, compose, through
 from shapemotion.motion.through import segment_controls
 
