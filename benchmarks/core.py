@@ -5,7 +5,10 @@ Run: python benchmarks/core.py
 Pins itself to one core, then times 10^6 samples at degrees 2, 3 and 5, beside
 (a) the classical rational Bézier in Bernstein form (numpy, the e = 1 reference)
 and (b) a plain per-sample Python loop of Eqs. (25), (27)-(30), timed on fewer
-samples. Medians of 7 runs; the machine is noisy.
+samples. Then a cubic shape-dependent B-spline with 50 control poses at 10^6
+samples, plain and with exact first derivatives (order=1), beside scipy's BSpline
+evaluating the classical rational B-spline on homogeneous coordinates (the e = 1
+reference, compiled code). Medians of 7 runs; the machine is noisy.
 """
 
 from __future__ import annotations
@@ -17,8 +20,10 @@ import statistics
 import time
 
 import numpy as np
+from scipy.interpolate import BSpline
 
 from shapemotion import casteljau, rational_bezier
+from shapemotion.motion import bspline, clamped_uniform_knots
 
 N = 1_000_000
 REPEATS = 7
@@ -80,7 +85,31 @@ def main():
         loop = median_rate(lambda c=ctrl, w=w: loop_casteljau(c, s_small, 0.1, w), len(s_small))
         print(f"{degree:>6} {ours:>12.3g}/s {bern:>12.3g}/s {loop:>10.3g}/s "
               f"{ours / bern:>12.2f}x {ours / loop:>7.0f}x")
-    print("target: >= 2e6 poses/s at degree 3 on one core")
+    print("target: >= 2.9e6 poses/s at degree 3 on one core")
+    bench_bspline(rng, s)
+
+
+def bench_bspline(rng, s, count=50):
+    ctrl = np.column_stack([
+        np.cumsum(rng.uniform(0.5, 2.0, count)),
+        rng.uniform(-5, 5, count),
+        np.cumsum(rng.uniform(-0.5, 0.5, count)),
+    ])
+    w = rng.uniform(0.5, 2.0, count)
+    knots = clamped_uniform_knots(count, 3)
+    homog = BSpline(knots, np.column_stack([ctrl * w[:, None], w]), 3)
+
+    def scipy_rational():
+        h = homog(s)
+        return h[:, :3] / h[:, 3:]
+
+    ours = median_rate(lambda: bspline(ctrl, s, e=0.1, weights=w), N)
+    ours_d = median_rate(lambda: bspline(ctrl, s, e=0.1, weights=w, order=1), N)
+    ref = median_rate(scipy_rational, N)
+    print(f"\ncubic B-spline, {count} control poses, {N:.0e} samples")
+    print(f"{'shapemotion':>14} {'with d/ds':>14} {'scipy e=1':>14} {'vs scipy':>9}")
+    print(f"{ours:>12.3g}/s {ours_d:>12.3g}/s {ref:>12.3g}/s {ours / ref:>8.2f}x")
+    print("target: >= 2e6 poses/s plain, >= 1e6 poses/s with first derivatives")
 
 
 if __name__ == "__main__":

@@ -29,40 +29,65 @@ __all__ = ["CHUNK", "W_MIN_REL", "assemble", "chunked", "finish", "interpolant_j
 W_MIN_REL = 1e-9
 
 
-# Jets: lists [v, v', v''] of arrays (or floats), all of one length (order + 1).
+# Jets: lists [v, v', v''] of arrays (or floats), all of one length (order + 1). A
+# derivative that is identically zero is None: control poses and α'' are constant, and
+# skipping their products saves about a third of the work at order 1.
+
+def _zs(u, v):
+    return u if v is None else (-v if u is None else u - v)
+
+
+def _za(u, v):
+    return u if v is None else (v if u is None else u + v)
+
+
+def _zm(u, v):
+    return None if u is None or v is None else u * v
+
 
 def _sub(a, b):
-    return [u - v for u, v in zip(a, b, strict=True)]
+    return [_zs(u, v) for u, v in zip(a, b, strict=True)]
 
 
 def _add(a, b):
-    return [u + v for u, v in zip(a, b, strict=True)]
+    return [_za(u, v) for u, v in zip(a, b, strict=True)]
+
+
+def _neg(a):
+    return [None if v is None else -v for v in a]
 
 
 def _mul(a, b):
     out = [a[0] * b[0]]
     if len(a) > 1:
-        out.append(a[1] * b[0] + a[0] * b[1])
+        out.append(_za(_zm(a[1], b[0]), _zm(a[0], b[1])))
     if len(a) > 2:
-        out.append(a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2])
+        cross = _zm(a[1], b[1])
+        out.append(_za(_za(_zm(a[2], b[0]), None if cross is None else 2.0 * cross),
+                       _zm(a[0], b[2])))
     return out
 
 
 def _div(a, b):
-    q = [a[0] / b[0]]
+    inv = 1.0 / b[0]
+    q = [a[0] * inv]
     if len(a) > 1:
-        q.append((a[1] - q[0] * b[1]) / b[0])
+        q.append(_zm(_zs(a[1], _zm(q[0], b[1])), inv))
     if len(a) > 2:
-        q.append((a[2] - 2.0 * q[1] * b[1] - q[0] * b[2]) / b[0])
+        cross = _zm(q[1], b[1])
+        q.append(_zm(_zs(_zs(a[2], None if cross is None else 2.0 * cross), _zm(q[0], b[2])),
+                     inv))
     return q
 
 
 def _sqrt(a):
     h = [np.sqrt(a[0])]
     if len(a) > 1:
-        h.append(a[1] / (2.0 * h[0]))
+        half_inv = 0.5 / h[0]
+        h.append(_zm(a[1], half_inv))
     if len(a) > 2:
-        h.append((a[2] - 2.0 * h[1] * h[1]) / (2.0 * h[0]))
+        h.append(_zm(_zs(a[2], _zm(2.0 * h[1], h[1]) if h[1] is not None else None),
+                     half_inv))
     return h
 
 
@@ -72,14 +97,14 @@ def _lerp(a, b, f):
 
 
 def _cos_jet(t):
-    """Jet of cos t (sin is needed only for the derivatives)."""
+    """Jet of cos t (sin is needed only for non-zero derivatives)."""
     co = np.cos(t[0])
-    if len(t) == 1:
-        return [co]
+    if all(v is None for v in t[1:]):
+        return [co] + [None] * (len(t) - 1)
     si = np.sin(t[0])
-    out = [co, -si * t[1]]
+    out = [co, _zm(-si, t[1])]
     if len(t) > 2:
-        out.append(-co * t[1] * t[1] - si * t[2])
+        out.append(_zs(_zm(-co, _zm(t[1], t[1])), _zm(si, t[2])))
     return out
 
 
@@ -88,17 +113,17 @@ def _cos_sin(t):
     co, si = np.cos(t[0]), np.sin(t[0])
     c, s = [co], [si]
     if len(t) > 1:
-        c.append(-si * t[1])
-        s.append(co * t[1])
+        c.append(_zm(-si, t[1]))
+        s.append(_zm(co, t[1]))
     if len(t) > 2:
-        t1sq = t[1] * t[1]
-        c.append(-co * t1sq - si * t[2])
-        s.append(-si * t1sq + co * t[2])
+        t1sq = _zm(t[1], t[1])
+        c.append(_zs(_zm(-co, t1sq), _zm(si, t[2])))
+        s.append(_za(_zm(-si, t1sq), _zm(co, t[2])))
     return c, s
 
 
 def _rows(jet, lo, hi):
-    return [v[lo:hi] for v in jet]
+    return [None if v is None else v[lo:hi] for v in jet]
 
 
 def interpolant_jets(alpha, theta12, e2):
@@ -110,11 +135,10 @@ def interpolant_jets(alpha, theta12, e2):
     """
     hq = 0.5 * (1.0 - e2)
     co = _cos_jet(theta12)
-    c = [hq * (1.0 - co[0])] + [-hq * v for v in co[1:]]
+    c = [hq * (1.0 - co[0])] + [_zm(-hq, v) for v in co[1:]]
     m = _mul(_mul(alpha, alpha), c)
     fx = _mul(alpha, _sqrt(_div([e2 + m[0], *m[1:]], [e2 + c[0], *c[1:]])))
-    fy = _mul(alpha, _sqrt(_div([1.0 - m[0], *(-v for v in m[1:])],
-                                [1.0 - c[0], *(-v for v in c[1:])])))
+    fy = _mul(alpha, _sqrt(_div([1.0 - m[0], *_neg(m[1:])], [1.0 - c[0], *_neg(c[1:])])))
     return fx, fy
 
 
@@ -128,7 +152,7 @@ def _check_denominator(wy, w_min, level, where, s):
 
 def _components(x, y, t, w, alpha_of, e2, order, where, s):
     """Eq. (30): per-component running weights in one fixed frame."""
-    zero = [np.zeros_like(w)] * order
+    zero = [None] * order
     wx = [w, *zero]
     wy, wt = wx, wx
     hx, hy, ht = [w * x, *zero], [w * y, *zero], [w * t, *zero]
@@ -151,7 +175,7 @@ def _blend_pair(h, f):
 
 def _pair(x, y, t, w, alpha_of, e2, order, where, s):
     """Frame "pair": one weight per pose, each blend in its first pose's principal frame."""
-    zero = [np.zeros_like(w)] * order
+    zero = [None] * order
     px, py, th, wj = [x, *zero], [y, *zero], [t, *zero], [w, *zero]
     w_min = W_MIN_REL * float(np.max(w))
     for level in range(1, x.shape[0]):
@@ -202,7 +226,8 @@ def run(x, y, t, w, alpha_of, e2, *, pair_frame, order, where, s):
     """
     rule = _pair if pair_frame else _components
     out = rule(x, y, t, w, alpha_of, e2, order, where, s)
-    return tuple([np.broadcast_to(v[0], s.shape) for v in jet] for jet in out)
+    return tuple([np.zeros(s.shape) if v is None else np.broadcast_to(v[0], s.shape)
+                  for v in jet] for jet in out)
 
 
 def assemble(jets, base, order):

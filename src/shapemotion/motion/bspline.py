@@ -162,7 +162,7 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
         def alpha_of(r):
             lo_r, inv_r = tables[r]
             inv = inv_r[:, span]
-            return [(sb - lo_r[:, span]) * inv, inv, 0.0][: order + 1]
+            return [(sb - lo_r[:, span]) * inv, inv, None][: order + 1]
 
         def where(r, i, j):
             first = int(span[j]) - p + r - 1 + i

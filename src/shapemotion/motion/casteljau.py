@@ -108,7 +108,7 @@ def casteljau(control, s, *, e, weights=None, frame: str = "start", order: int =
         return (i, i + 1), None
 
     def block(sb, lo):
-        alpha = [sb, 1.0, 0.0][: order + 1]
+        alpha = [sb, 1.0, None][: order + 1]
         jets = _engine.run(x, y, t, wc, lambda level: alpha, e * e, pair_frame=frame == "pair",
                            order=order, where=where, s=sb)
         return _engine.assemble(jets, base, order)
