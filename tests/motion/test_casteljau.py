@@ -185,7 +185,7 @@ def test_curved_triangle_property_fails_for_a_small_middle_weight(paper_three):
 
 
 def test_vanishing_denominator_names_pair_level_and_s():
-    # θ12 = 150°, e = 0.1: f_y peaks near 1.88 (MATH.md). W_y = 1 + (0.25 − 1) f_y reaches 0
+    # θ12 = 150°, e = 0.1: f_y peaks near 1.88 (docs/math.md). W_y = 1 + (0.25 − 1) f_y reaches 0
     # where f_y = 4/3, so weights (1, 0.25) make the y denominator vanish at level 1.
     P = np.array([[0, 0, 0], [10, 10, 150 * DEG]])
     s = np.linspace(0, 1, 1001)

@@ -52,7 +52,7 @@ def test_no_special_case_at_zero_turn():
 
 
 def test_fy_exceeds_one_with_the_predicted_peak():
-    # MATH.md: θ12 = 150°, e = 0.1: c = 0.99·sin²(75°) ≈ 0.9237 > 1/2, so f_y peaks at
+    # docs/math.md: θ12 = 150°, e = 0.1: c = 0.99·sin²(75°) ≈ 0.9237 > 1/2, so f_y peaks at
     # 1/sqrt(4c(1−c)) ≈ 1.88 for s* = 1/sqrt(2c).
     theta12, e = np.deg2rad(150), 0.1
     c = (1 - e**2) * np.sin(theta12 / 2) ** 2

@@ -78,3 +78,19 @@ def test_tiny_e_gives_finite_poses_or_an_error():
     # it by name instead of returning NaN.
     with pytest.raises(ValueError, match=r"e: .*e² underflows"):
         through([[0, 0, 0], [1, 0, 0]], 0.5, e=1e-200)
+
+
+def test_pair_frame_checks_its_v_denominators():
+    # Two poses: "pair" is Eq. (27), so the 150° turn with weights (1, 0.25) at e = 0.1
+    # must fail there exactly as in "start", naming the control pair.
+    ctrl = [[0, 0, 0], [10, 0, np.deg2rad(150)]]
+    with pytest.raises(DenominatorError, match="control poses 0 and 1 at level 1"):
+        casteljau(ctrl, np.linspace(0, 1, 201), e=0.1, weights=[1, 0.25], frame="pair")
+
+
+def test_through_refuses_inner_poses_beyond_the_limits():
+    # Q1 = K0 + T/(3κ_y) along V with κ_y = 1 for no turn: a tangent of 9e8 per step in y
+    # puts Q1 at 3e8 (fine); for x, κ_x = 1 too, so exceed the limit with a keyframe near it.
+    keys = [[9.9e8, 0, 0], [9.95e8, 0, 0]]
+    with pytest.raises(ValueError, match=r"tangents\[0\]: segment 0 needs inner control poses"):
+        through(keys, 0.5, e=0.5, tangents=[[9e8, 0, 0], [0, 0, 0]])

@@ -137,9 +137,7 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
     [[0.0, 0.0, 0.0], [6.0, 1.0, 0.8]]
     """
     ctrl = check_control(control)
-    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
-        raise ValueError(f"degree: must be an integer >= 1, got {degree!r}")
-    p = int(degree)
+    p = _check_degree(degree)
     count = ctrl.shape[0]
     if count < p + 1:
         raise ValueError(f"control: degree {p} needs at least {p + 1} control poses, got {count}")
@@ -151,13 +149,32 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
     scalar = np.ndim(s) == 0
     s_arr = check_s(s)
     local, base = blend_frame(ctrl, frame)
-    tables = _span_tables(t, count, p)
-    offsets = np.arange(-p, 1)[:, None]
+    blocks = _Blocks(local, w, t, p, e, frame, order, base)
+    out = _engine.chunked(s_arr, order, blocks)
+    return _engine.finish(out, s_arr, scalar, order, (ctrl[0], ctrl[-1]), "bspline")
 
-    def block(sb, lo):
-        span = np.clip(np.searchsorted(t, sb, side="right") - 1, p, count - 1)
-        idx = span + offsets
-        x, y, th = (local[:, c][idx] for c in range(3))
+
+def _check_degree(degree) -> int:
+    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
+        raise ValueError(f"degree: must be an integer >= 1, got {degree!r}")
+    return int(degree)
+
+
+class _Blocks:
+    """Evaluates one chunk of samples: gathers each sample's span, runs the engine."""
+
+    def __init__(self, local, w, t, p, e, frame, order, base):
+        self.cols = [np.ascontiguousarray(local[:, c]) for c in range(3)]
+        self.w, self.t, self.p, self.e2, self.order, self.base = w, t, p, e * e, order, base
+        self.pair = frame == "pair"
+        self.tables = _span_tables(t, local.shape[0], p)
+        self.offsets = np.arange(-p, 1)[:, None]
+
+    def __call__(self, sb, lo):
+        p, order, tables = self.p, self.order, self.tables
+        span = np.clip(np.searchsorted(self.t, sb, side="right") - 1, p, len(self.w) - 1)
+        idx = span + self.offsets
+        x, y, th = (col[idx] for col in self.cols)
 
         def alpha_of(r):
             lo_r, inv_r = tables[r]
@@ -168,9 +185,6 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
             first = int(span[j]) - p + r - 1 + i
             return (first, first + 1), int(span[j])
 
-        jets = _engine.run(x, y, th, w[idx], alpha_of, e * e, pair_frame=frame == "pair",
+        jets = _engine.run(x, y, th, self.w[idx], alpha_of, self.e2, pair_frame=self.pair,
                            order=order, where=where, s=sb)
-        return _engine.assemble(jets, base, order)
-
-    out = _engine.chunked(s_arr, order, block)
-    return _engine.finish(out, s_arr, scalar, order, (ctrl[0], ctrl[-1]), "bspline")
+        return _engine.assemble(jets, self.base, order)

@@ -148,8 +148,14 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
     m = keys.shape[0] - 1
     with np.errstate(all="ignore"):
         ctrl = segment_controls(keys, tan, e, frame)
-    if not np.all(np.abs(ctrl[..., :2]) <= model.LIMITS["abs_value"] * 1e3):
-        raise ValueError("tangents: the inner control poses they need are beyond the limits")
+    # The inner poses are control poses like any other: the same limits apply to them.
+    far = ~(np.abs(ctrl[..., :2]) <= model.LIMITS["abs_value"]).all(axis=(1, 2))
+    if far.any():
+        j = int(np.argmax(far))
+        raise ValueError(
+            f"tangents[{j}]: segment {j} needs inner control poses beyond "
+            f"{model.LIMITS['abs_value']:g} in magnitude for these tangents and e = {e:g}"
+        )
     local = relative(ctrl[:, :1], ctrl) if frame == "start" else ctrl
     comps = [np.ascontiguousarray(local[:, :, c].T) for c in range(3)]  # (4, m) each
     ones = np.ones((4, 1))
