@@ -89,8 +89,8 @@ def test_pair_frame_checks_its_v_denominators():
 
 
 def test_through_refuses_inner_poses_beyond_the_limits():
-    # Q1 = K0 + T/(3κ_y) along V with κ_y = 1 for no turn: a tangent of 9e8 per step in y
-    # puts Q1 at 3e8 (fine); for x, κ_x = 1 too, so exceed the limit with a keyframe near it.
+    # No turn, so κ_x = 1 and Q1 = K0 + T/3 = 9.9e8 + 3e8 in x: beyond the 1e9 limit,
+    # although every keyframe and tangent is within it.
     keys = [[9.9e8, 0, 0], [9.95e8, 0, 0]]
     with pytest.raises(ValueError, match=r"tangents\[0\]: segment 0 needs inner control poses"):
         through(keys, 0.5, e=0.5, tangents=[[9e8, 0, 0], [0, 0, 0]])

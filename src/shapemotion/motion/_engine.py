@@ -69,8 +69,10 @@ def _mul(a, b):
 
 
 def _div(a, b):
+    q = [a[0] / b[0]]  # a true division: plain evaluation stays bit-identical to before
+    if len(a) == 1:
+        return q
     inv = 1.0 / b[0]
-    q = [a[0] * inv]
     if len(a) > 1:
         q.append(_zm(_zs(a[1], _zm(q[0], b[1])), inv))
     if len(a) > 2:
@@ -135,7 +137,7 @@ def interpolant_jets(alpha, theta12, e2):
     """
     hq = 0.5 * (1.0 - e2)
     co = _cos_jet(theta12)
-    c = [hq * (1.0 - co[0])] + [_zm(-hq, v) for v in co[1:]]
+    c = [co[0] * -hq + hq] + [_zm(-hq, v) for v in co[1:]]
     m = _mul(_mul(alpha, alpha), c)
     fx = _mul(alpha, _sqrt(_div([e2 + m[0], *m[1:]], [e2 + c[0], *c[1:]])))
     fy = _mul(alpha, _sqrt(_div([1.0 - m[0], *_neg(m[1:])], [1.0 - c[0], *_neg(c[1:])])))
@@ -163,7 +165,10 @@ def _components(x, y, t, w, alpha_of, e2, order, where, s):
         fx, fy = interpolant_jets(alpha, _sub(_rows(theta, 1, None), _rows(theta, 0, -1)), e2)
         hx, wx = _blend_pair(hx, fx), _blend_pair(wx, fx)
         hy, wy = _blend_pair(hy, fy), _blend_pair(wy, fy)
-        ht, wt = _blend_pair(ht, alpha), _blend_pair(wt, alpha)
+        # θ as (1 − s)·a + s·b, the form (and rounding) of Eq. (30)'s third line
+        one_minus = [1.0 - alpha[0], *_neg(alpha[1:])]
+        ht = _add(_mul(_rows(ht, 0, -1), one_minus), _mul(_rows(ht, 1, None), alpha))
+        wt = _add(_mul(_rows(wt, 0, -1), one_minus), _mul(_rows(wt, 1, None), alpha))
         _check_denominator(wy[0], w_min, level, where, s)
         theta = _div(ht, wt)
     return _div(hx, wx), _div(hy, wy), theta
@@ -244,12 +249,13 @@ def assemble(jets, base, order):
         return out
     base = np.asarray(base, dtype=np.float64)
     c, si = np.cos(base[..., 2]), np.sin(base[..., 2])
-    u, v = out[:, :, 0].copy(), out[:, :, 1]
-    out[:, :, 0] = c * u - si * v
-    out[:, :, 1] = si * u + c * v
-    out[0, :, 0] += base[..., 0]
-    out[0, :, 1] += base[..., 1]
-    out[0, :, 2] += base[..., 2]
+    u, v = out[:, :, 0].copy(), out[:, :, 1].copy()
+    # the operand order of poses.compose, so that "start" rounds exactly as it does
+    out[0, :, 0] = base[..., 0] + c * u[0] - si * v[0]
+    out[0, :, 1] = base[..., 1] + si * u[0] + c * v[0]
+    out[0, :, 2] = base[..., 2] + out[0, :, 2]
+    out[1:, :, 0] = c * u[1:] - si * v[1:]
+    out[1:, :, 1] = si * u[1:] + c * v[1:]
     return out
 
 

@@ -13,7 +13,6 @@ from math import comb
 
 import numpy as np
 
-from shapemotion import model
 from shapemotion.errors import DenominatorError
 from shapemotion.motion import _engine
 from shapemotion.motion._checks import (
@@ -27,9 +26,6 @@ from shapemotion.motion.interpolants import check_e, check_s
 from shapemotion.motion.poses import relative
 
 __all__ = ["W_MIN_REL", "DenominatorError", "casteljau", "check_weights", "rational_bezier"]
-
-#: Largest supported ratio of the largest to the smallest weight (see check_weights).
-MAX_WEIGHT_RATIO = model.LIMITS["weight_ratio"]
 
 
 def blend_frame(ctrl: np.ndarray, frame: str):
