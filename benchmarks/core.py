@@ -110,6 +110,10 @@ def bench_bspline(rng, s, count=50):
     print(f"{'shapemotion':>14} {'with d/ds':>14} {'scipy e=1':>14} {'vs scipy':>9}")
     print(f"{ours:>12.3g}/s {ours_d:>12.3g}/s {ref:>12.3g}/s {ours / ref:>8.2f}x")
     print("target: >= 2e6 poses/s plain, >= 1e6 poses/s with first derivatives")
+    few = ctrl[:8]
+    ours_few = median_rate(lambda: bspline(few, s, e=0.1, weights=w[:8]), N)
+    print(f"same with 8 control poses: {ours_few:.3g}/s (cost per sample does not grow "
+          f"with the number of poses: {ours / ours_few:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -213,8 +213,9 @@ def run(x, y, t, w, alpha_of, e2, *, pair_frame, order, where, s):
     x, y, t, w : ndarray, shape (p+1, K) or (p+1, 1)
         Control coordinates (in the blending frame), angles and weights per sample.
     alpha_of : callable
-        ``alpha_of(level)`` gives the jet ``[α, α', α'']`` of the local parameters of
-        that level's blends, arrays broadcastable to ``(p+1−level, K)``.
+        ``alpha_of(level)`` gives the jet ``[α, α', α'']`` (truncated at ``order``) of the
+        local parameters of that level's blends, arrays or floats broadcastable to
+        ``(p+1−level, K)``; α'' is None (identically zero) for every motion kind.
     e2 : float
         ``e²``.
     pair_frame : bool

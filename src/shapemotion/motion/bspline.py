@@ -174,17 +174,18 @@ class _Blocks:
         p, order, tables = self.p, self.order, self.tables
         span = np.clip(np.searchsorted(self.t, sb, side="right") - 1, p, len(self.w) - 1)
         idx = span + self.offsets
-        x, y, th = (col[idx] for col in self.cols)
+        # np.take rather than fancy indexing: the same gather, several times faster
+        x, y, th = (np.take(col, idx) for col in self.cols)
 
         def alpha_of(r):
             lo_r, inv_r = tables[r]
-            inv = inv_r[:, span]
-            return [(sb - lo_r[:, span]) * inv, inv, None][: order + 1]
+            inv = np.take(inv_r, span, axis=1)
+            return [(sb - np.take(lo_r, span, axis=1)) * inv, inv, None][: order + 1]
 
         def where(r, i, j):
             first = int(span[j]) - p + r - 1 + i
             return (first, first + 1), int(span[j])
 
-        jets = _engine.run(x, y, th, self.w[idx], alpha_of, self.e2, pair_frame=self.pair,
+        jets = _engine.run(x, y, th, np.take(self.w, idx), alpha_of, self.e2, pair_frame=self.pair,
                            order=order, where=where, s=sb)
         return _engine.assemble(jets, self.base, order)

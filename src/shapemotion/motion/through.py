@@ -163,7 +163,7 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
     def block(sb, lo):
         seg = np.minimum((sb * m).astype(np.intp), m - 1)
         alpha = [sb * m - seg, float(m), None][: order + 1]
-        x, y, th = (c[:, seg] for c in comps)
+        x, y, th = (np.take(c, seg, axis=1) for c in comps)
         jets = _engine.run(x, y, th, ones, lambda level: alpha, e * e,
                            pair_frame=frame == "pair", order=order,
                            where=lambda r, i, j: ((i, i + 1), None), s=sb)
