@@ -114,3 +114,5 @@ def test_scalar_s_shapes_and_dispatcher():
         motion_poses("spline", ctrl, 0.3, e=0.5)
     with pytest.raises(ValueError, match="weights: not used by motion kind 'through'"):
         motion_poses("through", ctrl, 0.3, e=0.5, weights=[1, 1, 1, 1])
+    with pytest.raises(ValueError, match="knots: not used by motion kind 'bezier'"):
+        motion_poses("bezier", ctrl, 0.3, e=0.5, knots=np.r_[np.zeros(4), np.ones(4)])

@@ -50,5 +50,6 @@ def motion_poses(kind: str, control, s, *, e, weights=None, frame: str = "start"
 
 def _unused(kind, **given):
     for name, (value, default) in given.items():
-        if value is not default and value != default:
+        changed = value is not None if default is None else value != default
+        if changed:
             raise ValueError(f"{name}: not used by motion kind {kind!r}, got {value!r}")
