@@ -165,10 +165,7 @@ def _components(x, y, t, w, alpha_of, e2, order, where, s):
         fx, fy = interpolant_jets(alpha, _sub(_rows(theta, 1, None), _rows(theta, 0, -1)), e2)
         hx, wx = _blend_pair(hx, fx), _blend_pair(wx, fx)
         hy, wy = _blend_pair(hy, fy), _blend_pair(wy, fy)
-        # θ as (1 − s)·a + s·b, the form (and rounding) of Eq. (30)'s third line
-        one_minus = [1.0 - alpha[0], *_neg(alpha[1:])]
-        ht = _add(_mul(_rows(ht, 0, -1), one_minus), _mul(_rows(ht, 1, None), alpha))
-        wt = _add(_mul(_rows(wt, 0, -1), one_minus), _mul(_rows(wt, 1, None), alpha))
+        ht, wt = _blend_theta(ht, alpha), _blend_theta(wt, alpha)
         _check_denominator(wy[0], w_min, level, where, s)
         theta = _div(ht, wt)
     return _div(hx, wx), _div(hy, wy), theta
@@ -176,6 +173,16 @@ def _components(x, y, t, w, alpha_of, e2, order, where, s):
 
 def _blend_pair(h, f):
     return _lerp(_rows(h, 0, -1), _rows(h, 1, None), f)
+
+
+def _blend_theta(h, alpha):
+    """θ's blend: the value as (1 − α)·a + α·b, the form (and rounding) of Eq. (30)'s
+    third line in the plain recursion; the derivatives from the cheaper a + (b − a)·α."""
+    a, b = _rows(h, 0, -1), _rows(h, 1, None)
+    value = a[0] * (1.0 - alpha[0]) + b[0] * alpha[0]
+    if len(h) == 1:
+        return [value]
+    return [value, *_lerp(a, b, alpha)[1:]]
 
 
 def _pair(x, y, t, w, alpha_of, e2, order, where, s):
@@ -260,7 +267,9 @@ def assemble(jets, base, order):
     return out
 
 
-CHUNK = 1 << 14  # samples per block: keeps the per-level arrays in cache
+#: Samples per block: keeps the per-level arrays in cache. Measured on the benchmark
+#: machine, 8192 beat 16384 by 10-30 % for bspline and casteljau, plain and order 1.
+CHUNK = 1 << 13
 
 
 def chunked(s, order, block):
