@@ -13,7 +13,8 @@ from motion._motion_helpers import (
 )
 from shapemotion.motion import bspline, casteljau, interpolants, motion_poses, through
 
-H = 1e-4  # fourth-order differences: truncation ~H⁴, rounding ~1e-16/H, both < 1e-10
+H = 5e-5  # 4th-order differences: truncation ~(H/L)⁴ for spans L >= 0.05 (2e-4 fails at
+# 1e-7, which shows the error is truncation, not the derivatives), rounding ~1e-16/H
 
 
 def kinds(rng):
@@ -42,7 +43,7 @@ def first(f):
     return lambda s: f(s, 1)[1]
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", range(10))
 def test_derivatives_equal_finite_differences(seed):
     rng = np.random.default_rng(seed)
     for name, f, breaks in kinds(rng):
@@ -57,7 +58,7 @@ def test_derivatives_equal_finite_differences(seed):
         np.testing.assert_array_equal(f(s, 0), d[0])
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", range(10))
 def test_derivatives_at_knots_joins_and_ends(seed):
     # At a knot the returned derivatives are those of the span to the right: compare with
     # one-sided differences. At a join of `through` the first derivative is continuous,
