@@ -185,7 +185,7 @@ def test_curved_triangle_property_fails_for_a_small_middle_weight(paper_three):
 
 
 def test_vanishing_denominator_names_pair_level_and_s():
-    # θ12 = 150°, e = 0.1: f_y peaks near 1.88 (MATH.md). W_y = 1 + (0.25 − 1) f_y reaches 0
+    # θ12 = 150°, e = 0.1: f_y peaks near 1.88 (docs/math.md). W_y = 1 + (0.25 − 1) f_y reaches 0
     # where f_y = 4/3, so weights (1, 0.25) make the y denominator vanish at level 1.
     P = np.array([[0, 0, 0], [10, 10, 150 * DEG]])
     s = np.linspace(0, 1, 1001)
@@ -230,7 +230,7 @@ def test_scalar_s_returns_one_pose(paper_three):
         ({"control": [[0, 0, 0]]}, "at least 2 control poses"),
         ({"control": [[0, 0], [1, 1]]}, r"control: expected shape \(N, 3\)"),
         ({"control": [[0, 0, 0], [1, np.nan, 0]]}, r"control\[1\]\[1\]: must be finite"),
-        ({"frame": "local"}, "frame: must be one of 'start', 'world', got 'local'"),
+        ({"frame": "local"}, "frame: must be one of 'start', 'world', 'pair', got 'local'"),
     ],
 )
 def test_bad_input_names_argument_and_value(kw, match):
