@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from shapemotion import model
+from shapemotion.errors import InputError
 from shapemotion.motion.poses import as_poses
 
 __all__ = ["FRAMES", "check_control", "check_finite", "check_frame", "check_order",
@@ -26,7 +27,7 @@ def check_control(control, name: str = "control", minimum: int = 2) -> np.ndarra
     """Validate control poses ``(n+1, 3)`` within the model limits."""
     ctrl = as_poses(control, name, allow_single=False)
     if ctrl.shape[0] < minimum:
-        raise ValueError(
+        raise InputError(
             f"{name}: need at least {minimum} control poses, got shape {ctrl.shape}"
         )
     check_pose_limits(ctrl, name)
@@ -40,11 +41,11 @@ def check_pose_limits(arr: np.ndarray, name: str) -> None:
     big = np.abs(arr[:, :2]) > lim
     if big.any():
         i, j = np.argwhere(big)[0]
-        raise ValueError(f"{name}[{i}][{j}]: magnitude at most {lim:g}, got {arr[i, j]:g}")
+        raise InputError(f"{name}[{i}][{j}]: magnitude at most {lim:g}, got {arr[i, j]:g}")
     big = np.abs(arr[:, 2]) > lim_angle
     if big.any():
         i = int(np.argmax(big))
-        raise ValueError(
+        raise InputError(
             f"{name}[{i}][2]: angle magnitude at most {model.LIMITS['abs_angle_deg']:g} "
             f"degrees ({lim_angle:.6g} rad), got {arr[i, 2]:g} rad"
         )
@@ -63,23 +64,23 @@ def check_weights(weights, count: int, name: str = "weights") -> np.ndarray:
     try:
         w = np.asarray(weights, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be {count} positive numbers, got {weights!r}") from exc
+        raise InputError(f"{name}: must be {count} positive numbers, got {weights!r}") from exc
     if w.ndim != 1 or w.shape[0] != count:
-        raise ValueError(
+        raise InputError(
             f"{name}: expected {count} weights (one per control pose), got shape {w.shape}"
         )
     lim = model.LIMITS["abs_value"]
     for i, wi in enumerate(w):
         if not np.isfinite(wi):
-            raise ValueError(f"{name}[{i}]: must be finite, got {wi}")
+            raise InputError(f"{name}[{i}]: must be finite, got {wi}")
         if wi <= 0:
-            raise ValueError(f"{name}[{i}]: must be > 0, got {wi:g}")
+            raise InputError(f"{name}[{i}]: must be > 0, got {wi:g}")
         if not 1.0 / lim <= wi <= lim:
-            raise ValueError(f"{name}[{i}]: must be in [{1 / lim:g}, {lim:g}], got {wi:g}")
+            raise InputError(f"{name}[{i}]: must be in [{1 / lim:g}, {lim:g}], got {wi:g}")
     ratio = float(w.max() / w.min())
     max_ratio = model.LIMITS["weight_ratio"]
     if ratio > max_ratio * (1 + 1e-9):
-        raise ValueError(
+        raise InputError(
             f"{name}: the largest weight is {ratio:.3g} times the smallest; at most "
             f"{max_ratio:g} is supported (only ratios matter: rescale or bring them "
             f"closer)"
@@ -90,20 +91,20 @@ def check_weights(weights, count: int, name: str = "weights") -> np.ndarray:
 def check_frame(frame) -> str:
     if frame not in FRAMES:
         allowed = ", ".join(repr(f) for f in FRAMES)
-        raise ValueError(f"frame: must be one of {allowed}, got {frame!r}")
+        raise InputError(f"frame: must be one of {allowed}, got {frame!r}")
     return frame
 
 
 def check_order(order) -> int:
     if isinstance(order, bool) or order not in (0, 1, 2):
-        raise ValueError(f"order: must be 0, 1 or 2 (derivatives wanted), got {order!r}")
+        raise InputError(f"order: must be 0, 1 or 2 (derivatives wanted), got {order!r}")
     return int(order)
 
 
 def check_finite(out: np.ndarray, what: str) -> np.ndarray:
     """Last line of defence: never hand inf or NaN to a caller."""
     if not np.all(np.isfinite(out)):
-        raise ValueError(
+        raise InputError(
             f"{what}: the motion is not finite in floating point at some sample "
             f"(a denominator or e² too close to zero); raise e or bring the weights closer"
         )

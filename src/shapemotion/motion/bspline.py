@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemotion.errors import InputError
 from shapemotion.motion import _engine
 from shapemotion.motion._checks import check_control, check_frame, check_order, check_weights
 from shapemotion.motion.casteljau import blend_frame
@@ -44,31 +45,31 @@ def check_knots(knots, count: int, degree: int, name: str = "knots") -> np.ndarr
     try:
         t = np.asarray(knots, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be numbers, got {knots!r}") from exc
+        raise InputError(f"{name}: must be numbers, got {knots!r}") from exc
     need = count + degree + 1
     if t.ndim != 1 or t.shape[0] != need:
-        raise ValueError(
+        raise InputError(
             f"{name}: expected {need} knots ({count} control poses + degree {degree} + 1), "
             f"got shape {t.shape}"
         )
     p = degree
     for i, v in enumerate(t):
         if not np.isfinite(v):
-            raise ValueError(f"{name}[{i}]: must be finite, got {v}")
+            raise InputError(f"{name}[{i}]: must be finite, got {v}")
         if i and v < t[i - 1]:
-            raise ValueError(f"{name}[{i}]: knots must not decrease, got {v:g} after {t[i - 1]:g}")
+            raise InputError(f"{name}[{i}]: knots must not decrease, got {v:g} after {t[i - 1]:g}")
         if (i <= p and v != 0.0) or (i >= need - 1 - p and v != 1.0):
-            raise ValueError(
+            raise InputError(
                 f"{name}[{i}]: the first and last {p + 1} knots must be 0 and 1 (clamped, "
                 f"s in [0, 1]), got {v:g}"
             )
         if p < i < need - 1 - p and not 0.0 < v < 1.0:
-            raise ValueError(
+            raise InputError(
                 f"{name}[{i}]: interior knots must lie strictly inside (0, 1) (end knots "
                 f"have multiplicity exactly {p + 1}), got {v:g}"
             )
         if p < i < need - 1 - p and np.count_nonzero(t[p + 1 : i + 1] == v) > p:
-            raise ValueError(
+            raise InputError(
                 f"{name}[{i}]: the knot {v:g} is repeated more than degree = {p} times"
             )
     return t
@@ -140,7 +141,7 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
     p = _check_degree(degree)
     count = ctrl.shape[0]
     if count < p + 1:
-        raise ValueError(f"control: degree {p} needs at least {p + 1} control poses, got {count}")
+        raise InputError(f"control: degree {p} needs at least {p + 1} control poses, got {count}")
     w = check_weights(weights, count)
     e = check_e(e)
     frame = check_frame(frame)
@@ -156,7 +157,7 @@ def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
 
 def _check_degree(degree) -> int:
     if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
-        raise ValueError(f"degree: must be an integer >= 1, got {degree!r}")
+        raise InputError(f"degree: must be an integer >= 1, got {degree!r}")
     return int(degree)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from shapemotion.errors import InputError
 from shapemotion.motion.bspline import bspline
 from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.through import through
@@ -45,11 +46,11 @@ def motion_poses(kind: str, control, s, *, e, weights=None, frame: str = "start"
     if kind == "through":
         _unused(kind, weights=(weights, None), degree=(degree, 3), knots=(knots, None))
         return through(control, s, tangents=tangents, **common)
-    raise ValueError(f"kind: must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
+    raise InputError(f"kind: must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
 
 
 def _unused(kind, **given):
     for name, (value, default) in given.items():
         changed = value is not None if default is None else value != default
         if changed:
-            raise ValueError(f"{name}: not used by motion kind {kind!r}, got {value!r}")
+            raise InputError(f"{name}: not used by motion kind {kind!r}, got {value!r}")

@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from shapemotion.errors import InputError
 from shapemotion.motion.interpolants import sin2_half
 from shapemotion.motion.poses import as_poses, relative
 
@@ -28,13 +29,13 @@ def _check_axes(a, b) -> tuple[float, float]:
     try:
         a, b = float(a), float(b)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"a, b: must be numbers, got {a!r}, {b!r}") from exc
+        raise InputError(f"a, b: must be numbers, got {a!r}, {b!r}") from exc
     if not (np.isfinite(a) and a > 0):
-        raise ValueError(f"a: must be a finite number > 0, got {a}")
+        raise InputError(f"a: must be a finite number > 0, got {a}")
     if not (np.isfinite(b) and b > 0):
-        raise ValueError(f"b: must be a finite number > 0, got {b}")
+        raise InputError(f"b: must be a finite number > 0, got {b}")
     if b > a:
-        raise ValueError(f"b: must be <= a (a is the semi-major axis), got a = {a}, b = {b}")
+        raise InputError(f"b: must be <= a (a is the semi-major axis), got a = {a}, b = {b}")
     return a, b
 
 
@@ -43,7 +44,7 @@ def _pair(p0, p1) -> tuple[np.ndarray, np.ndarray, bool]:
     a0 = as_poses(p0, "p0")
     a1 = as_poses(p1, "p1")
     if a0.shape[0] != a1.shape[0] and 1 not in (a0.shape[0], a1.shape[0]):
-        raise ValueError(f"p0, p1: shapes {a0.shape} and {a1.shape} do not broadcast")
+        raise InputError(f"p0, p1: shapes {a0.shape} and {a1.shape} do not broadcast")
     return a0, a1, scalar
 
 

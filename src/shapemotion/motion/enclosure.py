@@ -39,16 +39,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shapemotion.errors import DenominatorError
+from shapemotion.errors import DenominatorError, InputError
 
 # The same argument checks as casteljau's, so that both speak with one voice.
-from shapemotion.motion.casteljau import (
-    W_MIN_REL,
-    _check_control,
-    _check_frame,
-    casteljau,
-    check_weights,
-)
+from shapemotion.motion._checks import check_control, check_frame, check_weights
+from shapemotion.motion._engine import W_MIN_REL
+from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
 
@@ -412,10 +408,13 @@ class CasteljauEnclosure:
     """
 
     def __init__(self, control, *, e, weights=None, frame: str = "start"):
-        ctrl = _check_control(control)
+        ctrl = check_control(control)
         self.weights = check_weights(weights, ctrl.shape[0])
         self.e = check_e(e)
-        self.frame = _check_frame(frame)
+        self.frame = check_frame(frame)
+        if self.frame == "pair":  # the interval blend of that frame is not written yet
+            raise InputError("frame: the proven enclosure supports 'start' and 'world', "
+                             "got 'pair'")
         self.control = ctrl
         local = relative(ctrl[0], ctrl) if frame == "start" else ctrl
         # Translation by the first pose is exact for the recursion (every level is
@@ -518,11 +517,11 @@ def _steps(a, b):
     a = np.atleast_1d(np.asarray(a, dtype=np.float64))
     b = np.atleast_1d(np.asarray(b, dtype=np.float64))
     if a.shape != b.shape or a.ndim != 1:
-        raise ValueError(f"a, b: expected two 1-D arrays of one shape, got {a.shape} and {b.shape}")
+        raise InputError(f"a, b: expected two 1-D arrays of one shape, got {a.shape} and {b.shape}")
     bad = ~(np.isfinite(a) & np.isfinite(b) & (a >= 0) & (a <= b) & (b <= 1))
     if bad.any():
         k = int(np.argmax(bad))
-        raise ValueError(f"a[{k}], b[{k}]: need 0 <= a <= b <= 1, got {a[k]!r}, {b[k]!r}")
+        raise InputError(f"a[{k}], b[{k}]: need 0 <= a <= b <= 1, got {a[k]!r}, {b[k]!r}")
     return a, b
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemotion.errors import InputError
+
 __all__ = ["check_e", "check_s", "interpolants", "sin2_half"]
 
 
@@ -18,19 +20,19 @@ def check_e(e, name: str = "e") -> float:
     try:
         val = float(e)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be a number in (0, 1], got {e!r}") from exc
+        raise InputError(f"{name}: must be a number in (0, 1], got {e!r}") from exc
     if not np.isfinite(val):
-        raise ValueError(f"{name}: must be finite, got {val}")
+        raise InputError(f"{name}: must be finite, got {val}")
     if val > 1.0:
-        raise ValueError(
+        raise InputError(
             f"{name}: must be in (0, 1], got {val}; e = b/a > 1 means the axes are swapped "
             f"(use e = {1.0 / val:.6g} with the major axis as U)"
         )
     if val <= 0.0:
-        raise ValueError(f"{name}: must be in (0, 1], got {val}")
+        raise InputError(f"{name}: must be in (0, 1], got {val}")
     if val * val < np.finfo(np.float64).tiny:
         # Eq. (25) divides by e² + c, which is 0/0 at θ12 = 0 once e² underflows.
-        raise ValueError(f"{name}: must be at least 1.5e-154 (e² underflows), got {val:g}")
+        raise InputError(f"{name}: must be at least 1.5e-154 (e² underflows), got {val:g}")
     return val
 
 
@@ -39,13 +41,13 @@ def check_s(s, name: str = "s") -> np.ndarray:
     try:
         arr = np.atleast_1d(np.asarray(s, dtype=np.float64))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: must be numbers in [0, 1], got {s!r}") from exc
+        raise InputError(f"{name}: must be numbers in [0, 1], got {s!r}") from exc
     if arr.ndim != 1:
-        raise ValueError(f"{name}: must be a scalar or 1-D array, got shape {arr.shape}")
+        raise InputError(f"{name}: must be a scalar or 1-D array, got shape {arr.shape}")
     bad = ~np.isfinite(arr) | (arr < 0.0) | (arr > 1.0)
     if bad.any():
         i = int(np.argmax(bad))
-        raise ValueError(f"{name}[{i}]: must be in [0, 1], got {arr[i]}")
+        raise InputError(f"{name}[{i}]: must be in [0, 1], got {arr[i]}")
     return arr
 
 
@@ -94,13 +96,13 @@ def interpolants(s, theta12, e) -> tuple[np.ndarray, np.ndarray]:
     try:
         th = np.asarray(theta12, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"theta12: must be numbers, got {theta12!r}") from exc
+        raise InputError(f"theta12: must be numbers, got {theta12!r}") from exc
     if not np.all(np.isfinite(th)):
-        raise ValueError(f"theta12: must be finite, got {theta12!r}")
+        raise InputError(f"theta12: must be finite, got {theta12!r}")
     try:
         s_b, th_b = np.broadcast_arrays(s_arr, th)
     except ValueError as exc:
-        raise ValueError(
+        raise InputError(
             f"theta12: shape {th.shape} does not broadcast with s of shape {s_arr.shape}"
         ) from exc
     c = (1.0 - e * e) * sin2_half(th_b)

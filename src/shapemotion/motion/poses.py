@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemotion.errors import InputError
+
 __all__ = [
     "as_points",
     "as_poses",
@@ -45,14 +47,14 @@ def as_poses(poses, name: str = "poses", *, allow_single: bool = True) -> np.nda
     try:
         arr = np.asarray(poses, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected numbers of shape (N, 3), got {poses!r}") from exc
+        raise InputError(f"{name}: expected numbers of shape (N, 3), got {poses!r}") from exc
     if arr.ndim == 1 and allow_single and arr.shape == (3,):
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name}: expected shape (N, 3), got {arr.shape}")
+        raise InputError(f"{name}: expected shape (N, 3), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name}[{bad[0]}][{bad[1]}]: must be finite, got {arr[tuple(bad)]}")
+        raise InputError(f"{name}[{bad[0]}][{bad[1]}]: must be finite, got {arr[tuple(bad)]}")
     return arr
 
 
@@ -61,12 +63,12 @@ def as_points(points, name: str = "points") -> np.ndarray:
     try:
         arr = np.asarray(points, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected numbers of shape (M, 2), got {points!r}") from exc
+        raise InputError(f"{name}: expected numbers of shape (M, 2), got {points!r}") from exc
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name}: expected shape (M, 2), got {arr.shape}")
+        raise InputError(f"{name}: expected shape (M, 2), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name}[{bad[0]}][{bad[1]}]: must be finite, got {arr[tuple(bad)]}")
+        raise InputError(f"{name}[{bad[0]}][{bad[1]}]: must be finite, got {arr[tuple(bad)]}")
     return arr
 
 

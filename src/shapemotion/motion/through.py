@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from shapemotion import model
+from shapemotion.errors import InputError
 from shapemotion.motion import _engine
 from shapemotion.motion._checks import check_control, check_frame, check_order, check_pose_limits
 from shapemotion.motion.interpolants import check_e, check_s
@@ -78,7 +79,7 @@ def segment_controls(keyframes, tangents, e, frame):
     bad = np.abs(lam[:, 1]) < LAMBDA_Y_MIN
     if bad.any():
         j = int(np.argmax(bad))
-        raise ValueError(
+        raise InputError(
             f"tangents[{j + 1}]: the turn {np.rad2deg(t1[j, 2]):.6g} deg/step at the end of "
             f"segment {j} makes f_y'(1) vanish (c = 1/2), so no inner pose gives that "
             f"tangent; change the tangent's angle or e"
@@ -100,7 +101,7 @@ def segment_controls(keyframes, tangents, e, frame):
 def _check_tangents(tangents, count):
     tan = as_poses(tangents, "tangents", allow_single=False)
     if tan.shape[0] != count:
-        raise ValueError(f"tangents: expected {count} rows (one per keyframe), got {tan.shape}")
+        raise InputError(f"tangents: expected {count} rows (one per keyframe), got {tan.shape}")
     check_pose_limits(tan, "tangents")
     return tan
 
@@ -152,7 +153,7 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
     far = ~(np.abs(ctrl[..., :2]) <= model.LIMITS["abs_value"]).all(axis=(1, 2))
     if far.any():
         j = int(np.argmax(far))
-        raise ValueError(
+        raise InputError(
             f"tangents[{j}]: segment {j} needs inner control poses beyond "
             f"{model.LIMITS['abs_value']:g} in magnitude for these tangents and e = {e:g}"
         )
