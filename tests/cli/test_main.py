@@ -116,3 +116,23 @@ def test_an_old_report_set_stays_whole_when_the_new_one_cannot_be_written(tmp_pa
     capsys.readouterr()
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == old
     assert json.loads(old["report.json"])["overrides"]["e"] is None
+
+
+def test_a_directory_given_as_scenario_is_named_once(tmp_path, monkeypatch, capsys):
+    (tmp_path / "adir.toml").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "adir.toml"]) == 2
+    err = _one_error_line(capsys.readouterr().err)
+    assert err == "error: adir.toml: is a directory, not a scenario file\n"
+
+
+def test_schema_command_prints_the_checked_in_schema(capsys, tmp_path):
+    from conftest import ROOT
+
+    assert main(["schema"]) == 0
+    printed = capsys.readouterr().out
+    assert printed == (ROOT / "docs" / "scenario.schema.json").read_text(encoding="utf-8")
+    assert json.loads(printed)["title"] == "shapemotion scenario file"
+    out = tmp_path / "s.json"
+    assert main(["schema", "-o", str(out)]) == 0
+    assert out.read_text(encoding="utf-8") == printed

@@ -244,3 +244,16 @@ def cmd_optimize(args) -> int:
     return EXIT_COLLISION if res.best is None else EXIT_OK
 
 
+def cmd_schema(args) -> int:
+    """Print the JSON Schema of scenario files (the one in docs/scenario.schema.json)."""
+    from shapemotion._io import atomic_write, check_out_file
+    from shapemotion.scenario import schema_json
+
+    text = schema_json()
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    check_out_file(args.output, "-o")
+    atomic_write(args.output, text)
+    print(f"wrote {args.output}", file=sys.stderr)
+    return EXIT_OK

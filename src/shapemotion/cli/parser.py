@@ -17,6 +17,7 @@ from shapemotion.cli.commands import (
     cmd_optimize,
     cmd_render,
     cmd_run,
+    cmd_schema,
 )
 from shapemotion.cli.common import Parser
 from shapemotion.model import DEFAULTS, FRAMES, LIMITS, OBJECTIVES
@@ -187,6 +188,13 @@ def _optimize(sub) -> None:
     p.set_defaults(func=cmd_optimize)
 
 
+def _schema(sub) -> None:
+    p = sub.add_parser("schema", help="print the JSON Schema of scenario files",
+                       description=cmd_schema.__doc__)
+    p.add_argument("-o", "--output", metavar="FILE", help="write it to FILE instead")
+    p.set_defaults(func=cmd_schema)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(
         prog="shapemotion",
@@ -207,6 +215,6 @@ def build_parser() -> argparse.ArgumentParser:
         return _add(name, parents=[common], **kw)
 
     sub.add_parser = add_parser
-    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize):
+    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize, _schema):
         add(sub)
     return parser

@@ -117,6 +117,8 @@ def _read_text(p: Path, file: str) -> str:
             raise ScenarioError(file, None, "is a directory, not a scenario file")
         with p.open("rb") as fh:
             raw = fh.read(limit + 1)
+    except ScenarioError:  # a ValueError too: not to be caught as a bad path below
+        raise
     except FileNotFoundError:
         raise ScenarioError(file, None, "no such file") from None
     except IsADirectoryError:
