@@ -53,3 +53,34 @@ def set_limit(monkeypatch):
                 monkeypatch.setattr(mod, "LIMITS", new)
 
     return set_
+
+
+@pytest.fixture(scope="session")
+def report_validator():
+    """A JSON Schema validator for report.json (docs/report.schema.json)."""
+    import json
+
+    import jsonschema
+
+    schema = json.loads((ROOT / "docs" / "report.schema.json").read_text(encoding="utf-8"))
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.fixture(autouse=True)
+def _every_report_matches_its_schema(monkeypatch, report_validator):
+    """Every report a test makes (through report.run_to_dict) must match the schema."""
+    from shapemotion import report
+
+    made = report.run_to_dict
+
+    def checked(result):
+        rep = made(result)
+        errors = sorted(report_validator.iter_errors(rep), key=lambda e: list(e.path))
+        if errors:
+            first = errors[0]
+            raise AssertionError(f"report.json does not match docs/report.schema.json at "
+                                 f"{'/'.join(map(str, first.path))}: {first.message}")
+        return rep
+
+    monkeypatch.setattr(report, "run_to_dict", checked)
