@@ -944,11 +944,13 @@ def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers
         "history": [_eval_dict(problem, ev) for ev in history],
         "outputs": files,
     }
-    from shapemotion.render import optimize_png
+    from shapemotion.render import EvaluationSeries, optimize_png
 
     png = optimize_png(baseline=base_run, best=best_run, mover=problem.mover,
-                       history=history, objective=problem.objective,
-                       clearance=problem.clearance)
+                       history=EvaluationSeries([h.index for h in history],
+                                                [h.objective for h in history],
+                                                [h.feasible for h in history]),
+                       objective=problem.objective, clearance=problem.clearance)
     outputs = {out / "optimize.json": report.to_json(rep), out / "optimize.md": _markdown(rep),
                out / "optimize.png": png}
     if best_sc is not None:

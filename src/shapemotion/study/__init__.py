@@ -844,12 +844,13 @@ def compare_outputs(scenario: Scenario, result: StudyResult, *, out,
     if png:
         from shapemotion import render
 
-        # render.compare_png labels weight sets with the string it is given.
-        def shown(d):
-            return {**d, "weights": _weights_label(d["weights"])}
-
         outputs[out / PNG_NAME] = render.compare_png(
-            [shown(r) for r in rows], [shown(pth) for pth in result.paths], scenario)
+            [render.StudyPoint(r["mover"], float(r["e"]), _weights_label(r["weights"]),
+                               str(r["frame"]), r["collided"], r["min_clearance"],
+                               r["swept_area"]) for r in rows],
+            [render.MotionTrace(p["mover"], float(p["e"]), _weights_label(p["weights"]),
+                                bool(p["collided"]), p["xy"]) for p in result.paths],
+            scenario)
     return outputs
 
 

@@ -1,0 +1,103 @@
+"""render.png: the static figure of a run, its layout at many sizes, many obstacles."""
+
+from __future__ import annotations
+
+import io
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from render.support import assert_figure, layout_problems, post_scenario
+from shapemotion.model import Box, Circle, Mover, Obstacle, Scenario
+from shapemotion.pipeline import run_scenario
+from shapemotion.render import png
+from shapemotion.render.png import render_png
+
+
+def test_png_is_a_non_blank_figure(hit):
+    data = render_png(hit, size=(360, 280))
+    assert_figure(data, (360, 280))
+    a = np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
+    # The touched post is vermillion; the path is drawn in the mover's blue.
+    assert np.all(np.abs(a.astype(int) - (213, 94, 0)) <= 2, axis=-1).sum() > 20
+    assert np.all(np.abs(a.astype(int) - (0, 114, 178)) <= 2, axis=-1).sum() > 20
+
+
+def test_png_without_measures():
+    res = run_scenario(post_scenario(0.3), measures=False)
+    assert_figure(render_png(res, size=(300, 240)), (300, 240))
+
+
+@pytest.mark.parametrize(("size", "dpi"), [
+    ((400, 300), 100), ((900, 700), 100), ((4096, 4096), 1200), ((1600, 400), 100),
+    ((300, 900), 100), ((4096, 2048), 100), ((640, 480), 300),
+])
+def test_png_title_and_legend_inside_the_canvas_and_off_the_data(hit, size, dpi):
+    fig = png.build_figure(hit, size=size, dpi=dpi)
+    assert layout_problems(fig) == []
+    ax = fig.axes[0]
+    # Equal scales survive the layout.
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    bb = ax.get_window_extent()
+    assert (x1 - x0) / bb.width == pytest.approx((y1 - y0) / bb.height, rel=1e-3)
+
+
+def test_png_equal_scales_show_everything(hit):
+    """Every bound of the scene lies inside the axes' limits."""
+    from shapemotion.render.scene import Scene
+
+    fig = png.build_figure(hit, size=(500, 500), dpi=100)
+    layout_problems(fig)  # draws it
+    x0, x1, y0, y1 = Scene(hit).bounds()
+    ax = fig.axes[0]
+    assert ax.get_xlim()[0] <= x0 and ax.get_xlim()[1] >= x1
+    assert ax.get_ylim()[0] <= y0 and ax.get_ylim()[1] >= y1
+
+
+def many_posts(n: int) -> Scenario:
+    """A plank passing above a 200-column field of n small circles."""
+    k = np.arange(n)
+    posts = tuple(Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05))
+                  for i in k)
+    plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 2.0, 0.0), (40.0, 2.0, 0.0)), (1.0, 1.0))
+    return Scenario("posts", (plank,), posts)
+
+
+@pytest.mark.slow
+def test_png_with_20000_obstacles_is_fast():
+    """The 20,000 posts are drawn as one collection: well under the 45 s that one
+    patch per obstacle took (benchmarks/render.py compares it with the GIF)."""
+    res = run_scenario(many_posts(20_000), measures=False)
+    t0 = time.perf_counter()
+    data = render_png(res, size=(900, 700))
+    dt = time.perf_counter() - t0
+    assert_figure(data, (900, 700), min_colours=10)
+    assert dt < 10.0, dt
+
+
+def test_obstacles_are_one_collection_each_kind(hit):
+    from matplotlib.collections import PolyCollection
+
+    res = run_scenario(many_posts(300), measures=False)
+    ax = png.build_figure(res, size=(400, 300)).axes[0]
+    assert len(ax.patches) == 0  # no patch per obstacle
+    polys = [c for c in ax.collections if isinstance(c, PolyCollection)
+             and len(c.get_paths()) == 300]
+    assert len(polys) == 1
+
+
+def test_touched_thin_wall_gets_a_wide_vermillion_edge():
+    plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 0.0, 0.0), (20.0, 0.0, 0.0)), (1.0, 1.0))
+    walls = (Obstacle("thin", Box((0.01, 6.0), center=(10.0, 0.0))),
+             Obstacle("far", Box((0.01, 6.0), center=(30.0, 0.0))))
+    res = run_scenario(Scenario("thin", (plank,), walls), measures=False)
+    ax = png.build_figure(res, size=(500, 300)).axes[0]
+    (coll,) = [c for c in ax.collections if len(c.get_paths()) == 2]
+    edges = coll.get_edgecolors()
+    widths = coll.get_linewidths()
+    assert np.allclose(edges[0][:3], (213 / 255, 94 / 255, 0), atol=0.01)  # hit: vermillion
+    assert widths[0] >= 2.0 and widths[1] < widths[0]
+    assert not np.allclose(edges[1][:3], edges[0][:3])
