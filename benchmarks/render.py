@@ -1,6 +1,8 @@
-"""GIF rendering speed: shapemotion's render_gif against plain matplotlib animation.
+"""Rendering speed: render_gif against plain matplotlib animation, and render_png
+against render_gif on a scene with 20,000 obstacles.
 
 Run: python benchmarks/render.py [--frames 120] [--size 600] [--repeats 5]
+     [--obstacles 20000] [--many-repeats 3]
 
 Both render the same 120 frames at 600×600 of one run: a 4 × 0.4 plank on the
 paper's three-pose motion (Eq. 34, e = 0.1) past two circular posts, one of
@@ -10,6 +12,11 @@ control outlines, the moving body, its principal axes and a caption as patches
 and lines updated every frame (it draws no trail, so it does less work than
 render_gif). Timed with ``time.perf_counter``; medians, since the machine is
 noisy. Imports are warmed up before timing.
+
+The second case is the issue's: 20,000 circles of radius 0.05 in a 200 × 100
+field below a plank's straight motion; render_png (900×700) against
+render_gif (the same 120 frames at 600×600) of the same run. The target is the
+PNG within 2× the GIF's time.
 """
 
 from __future__ import annotations
@@ -26,7 +33,7 @@ import numpy as np
 from shapemotion.model import Box, Circle, Mover, Obstacle, Playback, Scenario
 from shapemotion.motion.poses import vertices_at
 from shapemotion.pipeline import run_scenario
-from shapemotion.render import render_gif
+from shapemotion.render import render_gif, render_png
 
 DEG = math.pi / 180.0
 
@@ -97,6 +104,26 @@ def baseline_gif(result, frames: int, size: int, path: str) -> None:
     anim.save(path, writer=PillowWriter(fps=30))
 
 
+def many_obstacles(n: int) -> Scenario:
+    """n small circles in rows of 200 under a plank moving straight along y = 2."""
+    posts = tuple(Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05))
+                  for i in range(n))
+    plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 2.0, 0.0), (40.0, 2.0, 0.0)), (1.0, 1.0))
+    return Scenario(name=f"bench-{n}-posts", movers=(plank,), obstacles=posts)
+
+
+def bench_many(n: int, frames: int, repeats: int) -> None:
+    result = run_scenario(many_obstacles(n), measures=False)
+    render_png(result, size=(300, 200))  # warm-up
+    png = timed(lambda: render_png(result), repeats)
+    gif = timed(lambda: render_gif(result, frames=frames, progress=False), repeats)
+    mp, mg = statistics.median(png), statistics.median(gif)
+    print(f"{n} circle obstacles: render_png 900x700 median {mp:.3f} s "
+          f"({', '.join(f'{t:.3f}' for t in png)}); render_gif {frames} frames 600x600 "
+          f"median {mg:.3f} s ({', '.join(f'{t:.3f}' for t in gif)}); "
+          f"PNG/GIF {mp / mg:.2f} (target <= 2)")
+
+
 def timed(fn, repeats: int) -> list[float]:
     out = []
     for _ in range(repeats):
@@ -112,6 +139,8 @@ def main() -> None:
     ap.add_argument("--size", type=int, default=600)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--baseline-repeats", type=int, default=2)
+    ap.add_argument("--obstacles", type=int, default=20_000)
+    ap.add_argument("--many-repeats", type=int, default=3)
     args = ap.parse_args()
 
     result = run_scenario(scenario())
@@ -133,6 +162,8 @@ def main() -> None:
     print(f"FuncAnimation + PillowWriter:  median {mb:.3f} s over {len(base)} runs "
           f"({', '.join(f'{t:.3f}' for t in base)}), {base_bytes / 1e3:.0f} kB")
     print(f"speed-up: {mb / mo:.1f}x")
+    if args.obstacles:
+        bench_many(args.obstacles, n, args.many_repeats)
 
 
 if __name__ == "__main__":

@@ -89,12 +89,12 @@ def compare_png(points: Sequence[StudyPoint], traces: Sequence[MotionTrace], sce
     scenario : Scenario
         For the obstacles and the other movers.
     size : (int, int)
-        Pixels; dpi : float.
+        Width and height in pixels; dpi : float, its resolution.
 
     Returns
     -------
     bytes
-        A PNG.
+        The three panels as one PNG image.
 
     Examples
     --------
@@ -115,6 +115,7 @@ def build_figure(points, traces, scenario, *, size=(1500, 520), dpi: float = 100
     _panel_lines(ax_b, ax_c, points)
     if scenario.name:
         fig.suptitle(scenario.name + ": comparison study", fontsize=11 * F.text_scale(fig, 11))
+    F.fit(fig)
     return fig
 
 

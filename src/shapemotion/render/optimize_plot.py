@@ -63,13 +63,13 @@ def optimize_png(*, baseline, best, mover: str, history: EvaluationSeries, objec
         Its name, for the labels.
     clearance : float
         The margin, for the caption.
-    size : (int, int)
-        Pixels; dpi : float.
+    size, dpi : (int, int), float
+        Image size in pixels and resolution.
 
     Returns
     -------
     bytes
-        A PNG.
+        ``optimize.png``'s content.
 
     Examples
     --------
@@ -90,6 +90,7 @@ def build_figure(*, baseline, best, mover, history, objective, clearance, size=(
     ax, bx = fig.subplots(1, 2, width_ratios=[1.15, 1.0])
     _panel_motions(ax, baseline, best, mover)
     _panel_history(bx, history, objective, clearance)
+    F.fit(fig)
     return fig
 
 

@@ -105,6 +105,7 @@ def _axes(caption: str):
 def _finish(fig, ax, title: str):
     F.title(ax, title)
     F.legend_below(ax, ncols=2)
+    F.fit(fig)
     return fig
 
 
