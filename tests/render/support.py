@@ -90,8 +90,7 @@ def layout_problems(fig) -> list[str]:
             out.append(f"text {t.get_text()[:30]!r} {bb.bounds} outside the canvas")
         out += [f"text {t.get_text()[:30]!r} over axes {k}" for k, d in enumerate(data)
                 if not _apart(bb, d)]
-    for ax in axes:
-        leg = ax.get_legend()
+    for ax, leg in [(ax, ax.get_legend()) for ax in axes] + [(axes[0], g) for g in fig.legends]:
         if leg is None:
             continue
         bb = leg.get_window_extent(r)
@@ -99,12 +98,18 @@ def layout_problems(fig) -> list[str]:
             out.append(f"legend of {ax.get_title()[:20]!r} {bb.bounds} outside the canvas")
         out += [f"legend of {ax.get_title()[:20]!r} over axes {k}"
                 for k, d in enumerate(data) if not _apart(bb, d)]
+        out += [f"legend of {ax.get_title()[:20]!r} over {t.get_text()[:20]!r}"
+                for t in texts if not _apart(bb, t.get_window_extent(r))]
         labels = [a.get_xaxis().label for a in axes] + [a.get_yaxis().label for a in axes]
         out += [f"legend of {ax.get_title()[:20]!r} over label {lab.get_text()!r}"
                 for lab in labels if lab.get_text() and
                 not _apart(bb, lab.get_window_extent(r), tol=-1.0)]
-        for a in axes:
-            for tl in a.get_xticklabels() + a.get_yticklabels():
-                if tl.get_text() and not _apart(bb, tl.get_window_extent(r)):
+        for a, d in zip(axes, data, strict=True):
+            # Only the drawn ticks: matplotlib also lists labels of ticks beyond the limits.
+            ticks = [(t, t.get_window_extent(r)) for t in a.get_xticklabels() + a.get_yticklabels()]
+            for tl, tb in ticks:
+                cx, cy = 0.5 * (tb.x0 + tb.x1), 0.5 * (tb.y0 + tb.y1)
+                shown = d.x0 - 1 <= cx <= d.x1 + 1 or d.y0 - 1 <= cy <= d.y1 + 1
+                if tl.get_text() and shown and not _apart(bb, tb):
                     out.append(f"legend of {ax.get_title()[:20]!r} over tick {tl.get_text()!r}")
     return out

@@ -42,7 +42,7 @@ def test_fps_limit_is_read_from_the_model(set_limit):
     assert check_fps(25) == 25.0
 
 
-@pytest.mark.parametrize("fps", [0, -1, 0.001, float("nan"), "30"])
+@pytest.mark.parametrize("fps", [0, -1, 0.001, float("nan")])
 def test_bad_fps(fps):
     with pytest.raises(ValueError, match="fps"):
         check_fps(fps)

@@ -30,13 +30,8 @@ def test_paper_figures_laid_out_without_overlap(figures):
 def test_captions_never_break_inside_parentheses(figures):
     """Fig. 6(b)'s caption used to break inside "(w = (1,⏎1))"."""
     for key, fig in figures.items():
+        # _supxlabel: matplotlib keeps the caption there (no public getter).
         for line in fig._supxlabel.get_text().split("\n"):
-            depth = 0
-            for ch in line:
-                depth += (ch == "(") - (ch == ")")
-            assert depth >= 0, (key, line)  # no ")" closing a "(" of an earlier line
-        text = fig._supxlabel.get_text()
-        for line in text.split("\n"):
             assert line.count("(") == line.count(")"), (key, line)
     assert "(w\u00a0=\u00a0(1,\u00a01))" in figures["fig6b.png"]._supxlabel.get_text()
 

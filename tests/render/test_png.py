@@ -45,6 +45,17 @@ def test_png_title_and_legend_inside_the_canvas_and_off_the_data(hit, size, dpi)
     assert (x1 - x0) / bb.width == pytest.approx((y1 - y0) / bb.height, rel=1e-3)
 
 
+@pytest.mark.parametrize(("size", "dpi"), [((16, 16), 100), ((200, 150), 100),
+                                           ((100, 80), 1200)])
+def test_png_too_small_for_a_legend_keeps_the_data(hit, size, dpi):
+    """Thumbnails leave out the legend (and the title where it cannot fit)
+    rather than squeezing the axes to nothing or cutting text."""
+    fig = png.build_figure(hit, size=size, dpi=dpi)
+    assert layout_problems(fig) == []
+    assert not fig.legends
+    assert_figure(png.render_png(hit, size=size, dpi=dpi), size, min_colours=3)
+
+
 def test_png_equal_scales_show_everything(hit):
     """Every bound of the scene lies inside the axes' limits."""
     from shapemotion.render.scene import Scene

@@ -121,13 +121,21 @@ def legend_below(ax, *, ncols: int = 1, fontsize: float | None = None, handles=N
                      markerscale=text_scale(fig), framealpha=0.9, **kw)
 
 
-def legend_right(ax, *, fontsize: float | None = None, handles=None):
-    """A legend to the right of the axes, top-aligned with it."""
-    fig = ax.figure
-    kw = {} if handles is None else {"handles": handles}
-    return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-                     fontsize=(fontsize or LEGEND_PT) * text_scale(fig),
-                     markerscale=text_scale(fig), framealpha=0.9, **kw)
+def legend_outside(fig, handles, *, where: str = "lower center", ncols: int = 1):
+    """A figure legend in a band of its own (``where`` is "lower center" or "right
+    upper"): constrained layout shrinks the axes to make room, never the other way.
+
+    Preferred for one-axes figures: a legend under an axes that is wider than
+    the axes would make the layout narrow the axes to centre it.
+    """
+    scale = text_scale(fig)
+    return fig.legend(handles=handles, loc=f"outside {where}", ncols=ncols,
+                      fontsize=LEGEND_PT * scale, markerscale=scale, framealpha=0.9)
+
+
+def legends(fig) -> list:
+    """Every legend of the figure: the axes' and the figure's own."""
+    return [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
 
 
 def style_axes(ax, xlabel: str = "x", ylabel: str = "y") -> None:
@@ -230,7 +238,9 @@ def fit(fig, rounds: int = 4) -> None:
 
     Constrained layout keeps texts apart but cannot shrink them: a title wider
     than the figure is re-wrapped to the room around its centre, a legend wider
-    than the figure loses columns, then has its labels wrapped.
+    than the figure loses columns, then has its labels wrapped. On a figure too
+    small for them (a thumbnail of a few hundred pixels at high dpi), legends
+    and then titles are left out so that the data keeps its room.
     """
     pad = 2.0
     for _ in range(rounds):
@@ -238,12 +248,12 @@ def fit(fig, rounds: int = 4) -> None:
         renderer = fig.canvas.get_renderer()
         changed = False
         titles = [ax.title for ax in fig.axes if ax.get_title()]
+        # matplotlib keeps these Text artists private (get_suptitle gives only the string).
         titles += [t for t in (fig._suptitle, fig._supxlabel) if t is not None]
         for t in titles:
             changed |= _fit_title(fig, t, renderer, pad)
-        for ax in fig.axes:
-            if ax.get_legend() is not None:
-                changed |= _fit_legend(fig, ax.get_legend(), renderer, pad)
+        for leg in legends(fig):
+            changed |= _fit_legend(fig, leg, renderer, pad)
         if not changed:
             break
     _drop_legends_if_crowded(fig)
@@ -255,16 +265,31 @@ MIN_AXES_SHARE = 0.3
 
 
 def _drop_legends_if_crowded(fig) -> None:
-    """On a figure too small for its legends, keep the data and drop the legends."""
-    axes = [ax for ax in fig.axes if ax.get_legend() is not None]
-    crowded = any(ax.get_position().width < MIN_AXES_SHARE / len(fig.axes)
-                  or ax.get_position().height < MIN_AXES_SHARE for ax in fig.axes
-                  if ax.get_label() != "<colorbar>")
-    if not crowded or not axes:
-        return
-    for ax in axes:
-        ax.get_legend().remove()
-    layout(fig)
+    """On a figure too small for them, keep the data: drop the legends, then the titles.
+
+    Legends go when an axes has under MIN_AXES_SHARE of the figure or a legend
+    sticks out of the canvas; titles go when they still stick out after that.
+    """
+    canvas = fig.bbox
+    renderer = fig.canvas.get_renderer()
+    plots = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    found = legends(fig)
+    crowded = any(ax.get_position().width < MIN_AXES_SHARE / len(plots)
+                  or ax.get_position().height < MIN_AXES_SHARE for ax in plots)
+    if found and (crowded or any(_overflow(leg.get_window_extent(renderer), canvas, 0.0)
+                                 for leg in found)):
+        for leg in found:
+            leg.remove()
+        fig.legends.clear()
+        layout(fig)
+    # matplotlib keeps these Text artists private (get_suptitle gives only the string).
+    titles = [ax.title for ax in fig.axes] + [fig._suptitle, fig._supxlabel]
+    if any(t is not None and t.get_text() and _overflow(t.get_window_extent(renderer), canvas, 0.0)
+           for t in titles):
+        for t in titles:
+            if t is not None:
+                t.set_text("")
+        layout(fig)
 
 
 def equal_scales(fig, ax, bounds) -> None:

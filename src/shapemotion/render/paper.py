@@ -104,6 +104,8 @@ def _axes(caption: str):
 
 def _finish(fig, ax, title: str):
     F.title(ax, title)
+    # Under the axes, not a figure legend: constrained layout would stack a
+    # figure legend and the caption (a supxlabel) on top of each other.
     F.legend_below(ax, ncols=2)
     F.fit(fig)
     return fig

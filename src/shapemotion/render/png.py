@@ -81,9 +81,9 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
         handles.append(Patch(facecolor=OI["vermillion"], edgecolor=OI["vermillion"],
                              label="obstacle touched"))
     if w >= 1.5 * h:
-        F.legend_right(ax, handles=handles)
+        F.legend_outside(fig, handles, where="right upper")
     else:
-        F.legend_below(ax, handles=handles, ncols=2 if w >= 1.2 * h else 1)
+        F.legend_outside(fig, handles, ncols=2 if w >= 1.2 * h else 1)
     F.fit(fig)
     F.equal_scales(fig, ax, bounds)
     return fig
