@@ -105,9 +105,9 @@ def test_run_unordered_gives_every_index_once():
 
 
 def test_bad_executor_arguments(monkeypatch):
-    with pytest.raises(ValueError, match="--workers: must be an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match="workers: must be an integer >= 1, got 0"):
         executors.check_workers(0)
-    with pytest.raises(ValueError, match="--workers: must be an integer >= 1, got True"):
+    with pytest.raises(ValueError, match="workers: must be an integer >= 1, got True"):
         executors.check_workers(True)
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(executors.MissingExtraError, match=r"shapemotion\[dask\]") as info:

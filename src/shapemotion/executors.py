@@ -240,9 +240,25 @@ def _abandon(executor) -> None:
         executor.terminate_workers()
         return
     # Before 3.14 there is no public way; shutdown() forgets the processes, so take
-    # them first.
-    procs = list((getattr(executor, "_processes", None) or {}).values())
+    # the pool's live dict of them (and its manager thread) first. Under forkserver the
+    # manager spawns workers on demand, and may add one after we looked: look again
+    # once it has stopped.
+    live = getattr(executor, "_processes", None)
+    live = live if live is not None else {}
+    manager = getattr(executor, "_executor_manager_thread", None)
     executor.shutdown(wait=False, cancel_futures=True)
+    stopped: set[int] = set()
+    for _ in range(3):
+        procs = [p for pid, p in list(live.items()) if pid not in stopped]
+        if not procs:
+            break
+        _stop_processes(procs)
+        stopped.update(p.pid for p in procs)
+        if manager is not None:
+            manager.join(timeout=5)
+
+
+def _stop_processes(procs) -> None:
     for p in procs:
         if p.is_alive():
             p.terminate()

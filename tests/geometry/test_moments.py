@@ -155,7 +155,7 @@ def test_principal_frame_and_offset():
 @SETTINGS
 @given(star_polygons(), st.floats(-2 * np.pi, 2 * np.pi), st.floats(-5, 5), st.floats(-5, 5))
 def test_eq5_mean_squared_displacement_any_shape(poly, theta, tx, ty):
-    # MATH.md: Eq. (3)/(5) holds for any shape. Move the body by p -> R p + t and
+    # docs/math.md: Eq. (3)/(5) holds for any shape. Move the body by p -> R p + t and
     # integrate |Δp|² over it exactly on a fan triangulation (no Green's theorem).
     v, center = poly
     R, t = rotation(theta), np.array([tx, ty])

@@ -147,7 +147,7 @@ def test_more_than_a_full_turn_gives_the_disc():
 
 
 def test_disc_on_an_arc():
-    # MATH.md: a disc of radius r whose centre moves on an arc of radius R
+    # A closed form (docs/math.md): a disc of radius r whose centre moves on an arc of radius R
     # through φ sweeps 2φRr + πr². Here an n-gon inscribed in the disc, turning
     # with the arc, vertex 0 pointing away from the arc's centre. Its vertices
     # 0 and n/2 stay on the radial line through its centre, at R ± r, and the

@@ -409,10 +409,12 @@ def summary_line(result: OptimizeResult) -> str:
 
 
 def _optimize_png(problem: Problem, base_run, best_run, history) -> bytes:
-    from shapemotion.render import optimize_png
+    from shapemotion.render import EvaluationSeries, optimize_png
 
+    series = EvaluationSeries([h.index for h in history], [h.objective for h in history],
+                              [h.feasible for h in history])
     return optimize_png(baseline=base_run, best=best_run, mover=problem.mover,
-                        history=history, objective=problem.objective,
+                        history=series, objective=problem.objective,
                         clearance=problem.clearance)
 
 

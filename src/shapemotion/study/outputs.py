@@ -207,9 +207,12 @@ def compare(scenario: Scenario, *, out, e=None, weights=None, frames=None,
 def _compare_png(scenario: Scenario, result: StudyResult) -> bytes:
     from shapemotion import render
 
-    # render.compare_png labels weight sets with the string it is given.
-    def shown(d):
-        return {**d, "weights": ",".join(f"{float(w):g}" for w in d["weights"])}
+    def label(weights) -> str:  # the weight set as compare.png labels it
+        return ",".join(f"{float(w):g}" for w in weights)
 
-    return render.compare_png(
-        [shown(r) for r in result.rows], [shown(pth) for pth in result.paths], scenario)
+    points = [render.StudyPoint(r["mover"], float(r["e"]), label(r["weights"]),
+                                str(r["frame"]), r["collided"], r["min_clearance"],
+                                r["swept_area"]) for r in result.rows]
+    traces = [render.MotionTrace(p["mover"], float(p["e"]), label(p["weights"]),
+                                 bool(p["collided"]), p["xy"]) for p in result.paths]
+    return render.compare_png(points, traces, scenario)
