@@ -8,16 +8,22 @@ in one place only.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shapemotion import geometry
 from shapemotion._version import __version__
+from shapemotion.errors import InputError, ScenarioError
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
 from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import compose, inverse
+
+if TYPE_CHECKING:  # the records' types; the modules load when a run needs them
+    from shapemotion.measure import SweptRegion
+    from shapemotion.sim import MoverCollision, PropResult
 
 __all__ = [
     "BodyInfo",
@@ -76,7 +82,7 @@ class MotionSpec:
 
     control: np.ndarray  # (n+1, 3) principal-frame control poses, radians
     e: float
-    e_source: str  # "body" | "override"
+    e_source: str  # "body" (from the shape) | "file" (the scenario) | "override"
     weights: tuple[float, ...]
     frame: str
     samples: int
@@ -112,27 +118,29 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
 
     Raises
     ------
-    ValueError
-        Naming the option: an unknown ``--mover``, a weight count that does not
-        match a mover's poses, or a value out of range.
+    InputError
+        Naming the field of ``overrides``: an unknown ``mover``, a weight count that
+        does not match a mover's poses, or a value out of range.
     """
     if overrides is None:
         return scenario
     o = overrides
     if o.mover is not None and o.mover not in {m.name for m in scenario.movers}:
         names = ", ".join(m.name for m in scenario.movers)
-        raise ValueError(f"--mover: no mover named {o.mover!r} (movers: {names})")
+        raise InputError(f"overrides.mover: no mover named {o.mover!r} (movers: {names})")
     if o.e is not None:
-        check_e(o.e, "--e")
+        check_e(o.e, "overrides.e")
     if o.frame is not None and o.frame not in FRAMES:
-        raise ValueError(f"--frame: must be one of {', '.join(FRAMES)}, got {o.frame!r}")
+        raise InputError(f"overrides.frame: must be one of {', '.join(FRAMES)}, "
+                         f"got {o.frame!r}")
     if o.samples is not None and not 2 <= o.samples <= LIMITS["samples"]:
-        raise ValueError(f"--samples: must be in [2, {LIMITS['samples']}], got {o.samples}")
+        raise InputError(f"overrides.samples: must be in [2, {LIMITS['samples']}], "
+                         f"got {o.samples}")
     if o.tolerance is not None and not (
         np.isfinite(o.tolerance) and MIN_TOLERANCE <= o.tolerance < 1
     ):
-        raise ValueError(f"--tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative to the "
-                         f"mover's size), got {o.tolerance}")
+        raise InputError(f"overrides.tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative "
+                         f"to the mover's size), got {o.tolerance}")
     movers = []
     for m in scenario.movers:
         changes = {}
@@ -145,11 +153,11 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
                 changes["frame"] = o.frame
             if o.weights is not None:
                 if len(o.weights) != len(m.poses):
-                    raise ValueError(
-                        f"--weights: mover {m.name!r} has {len(m.poses)} control poses, "
+                    raise InputError(
+                        f"overrides.weights: mover {m.name!r} has {len(m.poses)} control poses, "
                         f"got {len(o.weights)} weights"
                     )
-                check_weights(o.weights, len(m.poses), "--weights")
+                check_weights(o.weights, len(m.poses), "overrides.weights")
                 changes["weights"] = tuple(float(w) for w in o.weights)
         movers.append(replace(m, **changes))
     playback = scenario.playback
@@ -158,11 +166,16 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
     return replace(scenario, movers=tuple(movers), playback=playback)
 
 
-def prepare_mover(mover: Mover) -> PreparedMover:
-    """Resolve a mover's body and motion (principal control poses, e, weights)."""
+def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:
+    """Resolve a mover's body and motion (principal control poses, e, weights).
+
+    ``e_source`` says where a set ``mover.e`` came from: ``"file"`` (the default) or
+    ``"override"``; an unset e is the body's own, ``"body"``.
+    """
     body = body_info(mover.body)
     control = compose(mover.poses_array, np.asarray(body.offset))
-    e, source = (body.e, "body") if mover.e is None else (float(mover.e), "override")
+    e, source = ((body.e, "body") if mover.e is None
+                 else (float(mover.e), e_source or "file"))
     motion = MotionSpec(control=control, e=e, e_source=source, weights=tuple(mover.weights),
                         frame=mover.frame, samples=int(mover.samples), offset=body.offset)
     return PreparedMover(name=mover.name, body=body, motion=motion)
@@ -170,13 +183,20 @@ def prepare_mover(mover: Mover) -> PreparedMover:
 
 @dataclass(frozen=True, eq=False)
 class MoverResult:
+    """Everything one run found for one mover.
+
+    ``swept`` and ``swept_overlap_area`` are None when the run was made with
+    ``measures=False``. Lengths are in scenario units; ``deviation_s`` is the s of the
+    largest centroid distance to the e = 1 Bézier.
+    """
+
     name: str
     body: BodyInfo
     motion: MotionSpec
     s: np.ndarray  # (samples,)
-    poses: np.ndarray  # (samples, 3) body-frame poses
-    collision: object  # playback.MoverCollision
-    swept: object | None  # swept.SweptRegion
+    poses: np.ndarray  # (samples, 3) body-frame poses, radians
+    collision: MoverCollision
+    swept: SweptRegion | None
     swept_overlap_area: float | None
     path_length: float
     object_norm_length: float
@@ -184,16 +204,21 @@ class MoverResult:
     deviation_s: float
 
 
+PropPath = tuple[np.ndarray, np.ndarray]
+
+
 @dataclass(frozen=True, eq=False)
 class RunResult:
+    """One run of a scenario: the scenario as run (overrides applied) and its results."""
+
     scenario: Scenario
     overrides: Overrides
     movers: tuple[MoverResult, ...]
-    props: tuple  # playback.PropResult
+    props: tuple[PropResult, ...]
     steps: int
     #: per prop, ``(s (K,), transforms (K, 3))``: rigid transforms that carry the
     #: prop's initial world outline to its outline at each s (for rendering).
-    prop_paths: tuple = ()
+    prop_paths: tuple[PropPath, ...] = ()
     version: str = __version__
 
     @property
@@ -202,30 +227,26 @@ class RunResult:
 
 
 def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
-    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s."""
-    s = np.linspace(0.0, 1.0, 2049)
+    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s.
+
+    A 2049-point grid finds the peak's cell pair; scipy's bounded scalar search
+    refines it there (the gap is smooth, so the peak of the cell pair is its maximum).
+    """
+    from scipy.optimize import minimize_scalar
 
     def gap(sv):
+        sv = np.atleast_1d(sv)
         return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
 
+    s = np.linspace(0.0, 1.0, 2049)
     g = gap(s)
     k = int(np.argmax(g))
-    lo, hi = s[max(k - 1, 0)], s[min(k + 1, s.size - 1)]
-    # Golden-section on the bracketing pair of grid cells.
-    phi = (np.sqrt(5.0) - 1.0) / 2.0
-    best_s, best = float(s[k]), float(g[k])
-    a, b = lo, hi
-    for _ in range(40):
-        c1, c2 = b - phi * (b - a), a + phi * (b - a)
-        g1, g2 = gap(np.array([c1, c2]))
-        if g1 > g2:
-            b = c2
-        else:
-            a = c1
-        for cs, gv in ((c1, g1), (c2, g2)):
-            if gv > best:
-                best, best_s = float(gv), float(cs)
-    return best, best_s
+    lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
+    found = minimize_scalar(lambda x: -gap(x)[0], bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-12})
+    if -found.fun > g[k]:
+        return float(-found.fun), float(found.x)
+    return float(g[k]), float(s[k])
 
 
 def _prop_paths(prop_s, prop_poses) -> tuple:
@@ -259,8 +280,6 @@ def _overlap(swept, region, obstacles, bounds) -> float:
 
 
 def _motion_error(sc: Scenario, exc: DenominatorError):
-    from shapemotion.scenario import ScenarioError
-
     # the failing motion is the one that raises at that s
     for i, m in enumerate(sc.movers):
         try:
@@ -292,7 +311,9 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     """
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
-    prepared = [prepare_mover(m) for m in sc.movers]
+    overridden = overrides.e is not None
+    prepared = [prepare_mover(m, "override" if overridden and overrides.mover in (None, m.name)
+                              else None) for m in sc.movers]
     try:
         return _run(sc, overrides, prepared, measures)
     except DenominatorError as exc:
