@@ -170,14 +170,13 @@ class Mover:
     e: float | None = None
     frame: str = DEFAULTS["frame"]
     samples: int = DEFAULTS["samples"]
+    motion: str = "bezier"
+    degree: int | None = None
+    knots: tuple[float, ...] | None = None
 
     @property
     def poses_array(self) -> np.ndarray:
         return np.asarray(self.poses, dtype=np.float64)
-
-    @property
-    def degree(self) -> int:
-        return len(self.poses) - 1
 
 
 @dataclass(frozen=True)

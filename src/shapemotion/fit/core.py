@@ -1,0 +1,334 @@
+"""Fit a shape-dependent motion to given poses in the object norm (Eq. 5).
+
+The objective is ``Σ_i ω_i D²(M(s_i), P_i)`` over the given poses ``P_i`` with weights
+``ω_i``, where ``D² = d² + (a² + b²) sin²(Δθ/2)`` is the mean squared displacement of the
+body's points (Eq. 5) and ``M`` the motion (:func:`~shapemotion.motion.bspline` or
+:func:`~shapemotion.motion.casteljau`). Written as a least-squares problem, pose i
+contributes the three residuals ``sqrt(ω_i)·(dx, dy, k2·sin(Δθ/2))`` with
+``k2 = sqrt(a² + b²)``, whose squares sum to ``ω_i D²``. docs/fit.md has the details.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from shapemotion import model
+from shapemotion.fit import solve
+from shapemotion.fit.params import averaged_knots, parameters
+from shapemotion.motion import bspline, casteljau, shape_distance
+from shapemotion.motion.bspline import check_knots
+from shapemotion.motion.interpolants import check_e
+from shapemotion.motion.poses import as_poses
+
+__all__ = ["KINDS", "METRICS", "FitResult", "fit_motion"]
+
+KINDS = ("bezier", "bspline")
+#: "object": Eq. (5); "xytheta": plain ``dx² + dy² + (angle_scale·dθ)²``.
+METRICS = ("object", "xytheta")
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """A fitted motion and how well it matches the given poses.
+
+    Arrays: ``control`` (n+1, 3) principal-frame control poses (radians); ``weights``
+    (n+1,); ``knots`` (n+p+2,) for both kinds (Bézier: n+1 zeros and n+1 ones);
+    ``params`` (N,) the parameters s_i of the given poses; ``fitted`` (N, 3) the motion
+    at them; ``residual_norm`` (N,) the object-norm distance D_i (Eq. 5, whatever
+    metric was fitted), ``residual_position`` (N,) the centroid distance,
+    ``residual_deg`` (N,) the angle error in degrees. ``baseline`` is the same fit in
+    the unit-weight (x, y, θ) metric, for comparison (None if not computed).
+    """
+
+    kind: str
+    degree: int
+    control: np.ndarray
+    weights: np.ndarray
+    knots: np.ndarray
+    e: float
+    frame: str
+    a: float
+    b: float
+    metric: str
+    params: np.ndarray
+    fitted: np.ndarray
+    residual_norm: np.ndarray
+    residual_position: np.ndarray
+    residual_deg: np.ndarray
+    objective: float
+    evaluations: int
+    baseline: FitResult | None = None
+
+    @property
+    def max_norm(self) -> float:
+        return float(self.residual_norm.max())
+
+    @property
+    def rms_norm(self) -> float:
+        return float(np.sqrt(np.mean(self.residual_norm ** 2)))
+
+    @property
+    def max_position(self) -> float:
+        return float(self.residual_position.max())
+
+    @property
+    def rms_position(self) -> float:
+        return float(np.sqrt(np.mean(self.residual_position ** 2)))
+
+    @property
+    def max_deg(self) -> float:
+        return float(self.residual_deg.max())
+
+    @property
+    def rms_deg(self) -> float:
+        return float(np.sqrt(np.mean(self.residual_deg ** 2)))
+
+    def poses_at(self, s, order: int = 0) -> np.ndarray:
+        """The fitted motion at s (shape as :func:`~shapemotion.motion.bspline`)."""
+        return _Spec.of(self).motion(self.control, self.weights, s, order)
+
+
+@dataclass(frozen=True)
+class _Spec:
+    """What stays fixed during a fit."""
+
+    kind: str
+    degree: int
+    knots: np.ndarray = field(repr=False)
+    e: float
+    frame: str
+
+    @staticmethod
+    def of(res: FitResult) -> _Spec:
+        return _Spec(res.kind, res.degree, res.knots, res.e, res.frame)
+
+    def motion(self, ctrl, w, s, order=0):
+        if self.kind == "bezier":
+            return casteljau(ctrl, s, e=self.e, weights=w, frame=self.frame, order=order)
+        return bspline(ctrl, s, e=self.e, weights=w, degree=self.degree, knots=self.knots,
+                       frame=self.frame, order=order)
+
+
+@dataclass(frozen=True)
+class _Metric:
+    """Per-pose residual vectors ρ and their s-derivatives for one metric."""
+
+    name: str
+    angle: float  # k2 = sqrt(a² + b²) for "object", angle_scale for "xytheta"
+
+    def rho(self, m, p):
+        d = m[..., 2] - p[:, 2]
+        third = self.angle * (np.sin(0.5 * d) if self.name == "object" else d)
+        return np.stack([m[..., 0] - p[:, 0], m[..., 1] - p[:, 1], third], axis=-1)
+
+    def dtheta(self, m, p):
+        """d ρ_θ / d θ_motion."""
+        if self.name == "object":
+            return 0.5 * self.angle * np.cos(0.5 * (m[:, 2] - p[:, 2]))
+        return np.full(m.shape[0], self.angle)
+
+    def jets(self, jet, p):
+        """ρ, ρ', ρ'' from the motion's jet ``(3, K, 3)``."""
+        m, d1, d2 = jet
+        r = self.rho(m, p)
+        r1, r2 = d1.copy(), d2.copy()
+        if self.name == "object":
+            half = 0.5 * (m[:, 2] - p[:, 2])
+            c, s = np.cos(half), np.sin(half)
+            r1[:, 2] = self.angle * 0.5 * c * d1[:, 2]
+            r2[:, 2] = self.angle * (0.5 * c * d2[:, 2] - 0.25 * s * d1[:, 2] ** 2)
+        else:
+            r1[:, 2] *= self.angle
+            r2[:, 2] *= self.angle
+        return r, r1, r2
+
+
+def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=None, e=None,
+               frame: str = "start", fit_weights: bool = False,
+               parametrize: str = "objectnorm", params=None, pose_weights=None,
+               free_ends: bool = False, knots=None, weights=None, metric: str = "object",
+               angle_scale: float = 1.0, refine=None, compare: bool = True,
+               jacobian: str = "exact") -> FitResult:
+    """Fit a shape-dependent motion through or near given poses in the object norm.
+
+    Parameters
+    ----------
+    poses : array_like, shape (N, 3)
+        Given principal-frame poses ``(x, y, theta)``, radians, in order.
+    a, b : float
+        Semi-axes of the body's inertia ellipse, ``a ≥ b > 0`` (they define Eq. 5).
+    kind : {"bspline", "bezier"}
+    degree : int
+        B-spline degree p (default 3). For "bezier" the degree is ``controls − 1``; it
+        is used only to set ``controls = degree + 1`` when ``controls`` is None.
+    controls : int, optional
+        Number of control poses, ``degree + 1 ≤ controls ≤ N``. Default: N for a
+        B-spline (interpolation), ``degree + 1`` for a Bézier motion.
+    e : float, optional
+        Shape ratio of the motion, default ``b / a``.
+    frame : {"start", "world", "pair"}
+    fit_weights : bool
+        Also fit the motion weights (``weights[0]`` stays 1: only ratios matter),
+        within the supported weight ratio.
+    parametrize : {"objectnorm", "chord", "uniform", "given"}
+        Initial parameters: cumulative object-norm distance (Eq. 5), cumulative
+        ``sqrt(dx² + dy² + dθ²)``, even, or ``params``.
+    params : array_like, shape (N,), optional
+        Strictly increasing parameters in [0, 1], for "given".
+    pose_weights : array_like, shape (N,), optional
+        Positive weights ω_i of the given poses in the objective (default 1).
+    free_ends : bool
+        By default the first and last poses are matched exactly (they are the end
+        control poses, removed from the unknowns); True fits them like the others.
+    knots : array_like, optional
+        B-spline knots; default placed from the initial parameters (see
+        :func:`~shapemotion.fit.params.averaged_knots`). Kept fixed.
+    weights : array_like, shape (controls,), optional
+        Motion weights (fixed, or the start for ``fit_weights``); default 1.
+    metric : {"object", "xytheta"}
+        Minimise Eq. (5), or plain ``dx² + dy² + (angle_scale·dθ)²``.
+    angle_scale : float
+        Length per radian in the "xytheta" metric (1: unit weights).
+    refine : bool, optional
+        Refine the parameters: after a fit at the initial parameters, fit again with
+        every pose at its foot point on the trial motion (Newton on each s_i with the
+        motion's exact s-derivatives, at every evaluation), accepting steps while the
+        objective falls. Default: True unless ``parametrize == "given"``.
+    compare : bool
+        Also fit in the unit-weight (x, y, θ) metric with chord parameters (or the same
+        parameters as given) and keep it as ``baseline``.
+    jacobian : {"exact", "2-point"}
+        Forward-mode derivatives through the recursion, or scipy's finite differences
+        (for measuring only).
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, naming the argument and value (``poses[i]`` for a duplicate pose
+        under a distance-based parametrisation).
+
+    Examples
+    --------
+    >>> th = np.linspace(0, 1, 9)
+    >>> poses = np.stack([4 * th, np.sin(3 * th), 0.8 * th], axis=1)
+    >>> res = fit_motion(poses, a=2.0, b=0.2, controls=5, compare=False)
+    >>> res.control.shape, bool(res.rms_norm < 0.01)
+    ((5, 3), True)
+    """
+    prob = _setup(poses, a=a, b=b, kind=kind, degree=degree, controls=controls, e=e,
+                  frame=frame, parametrize=parametrize, params=params,
+                  pose_weights=pose_weights, knots=knots, weights=weights, metric=metric,
+                  angle_scale=angle_scale, jacobian=jacobian)
+    refine = parametrize != "given" if refine is None else bool(refine)
+    res = _solve(prob, fit_weights=bool(fit_weights), free_ends=bool(free_ends),
+                 refine=refine)
+    if compare:
+        base_param = "chord" if parametrize == "objectnorm" else parametrize
+        base = fit_motion(poses, a=a, b=b, kind=kind, degree=degree, controls=controls, e=e,
+                          frame=frame, fit_weights=fit_weights, parametrize=base_param,
+                          params=params, pose_weights=pose_weights, free_ends=free_ends,
+                          knots=knots, weights=weights, metric="xytheta", angle_scale=1.0,
+                          refine=refine, compare=False, jacobian=jacobian)
+        res = replace(res, baseline=base)
+    return res
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    poses: np.ndarray
+    a: float
+    b: float
+    spec: _Spec
+    s: np.ndarray
+    omega: np.ndarray
+    weights: np.ndarray
+    metric: _Metric
+    jacobian: str
+
+
+def _setup(poses, *, a, b, kind, degree, controls, e, frame, parametrize, params,
+           pose_weights, knots, weights, metric, angle_scale, jacobian) -> _Problem:
+    p = as_poses(poses, "poses", allow_single=False)
+    a, b = _axes(a, b)
+    if kind not in KINDS:
+        raise ValueError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
+    if metric not in METRICS:
+        raise ValueError(f"metric: must be one of {', '.join(METRICS)}, got {metric!r}")
+    if jacobian not in ("exact", "2-point"):
+        raise ValueError(f"jacobian: must be 'exact' or '2-point', got {jacobian!r}")
+    count, deg = _count_degree(kind, degree, controls, p.shape[0])
+    e = b / a if e is None else check_e(e)
+    s = parameters(p, parametrize, a=a, b=b, given=params)
+    if kind == "bezier":
+        t = np.concatenate([np.zeros(count), np.ones(count)])
+    else:
+        t = averaged_knots(s, count, deg) if knots is None else check_knots(knots, count, deg)
+    omega = _positive(pose_weights, p.shape[0], "pose_weights")
+    w = _positive(weights, count, "weights")
+    angle = np.hypot(a, b) if metric == "object" else float(angle_scale)
+    spec = _Spec(kind, deg, t, e, frame)
+    spec.motion(np.zeros((count, 3)), w, 0.0)  # validates frame and weights up front
+    return _Problem(p, a, b, spec, s, omega, w, _Metric(metric, angle), jacobian)
+
+
+def _axes(a, b) -> tuple[float, float]:
+    a, b = float(a), float(b)
+    if not (np.isfinite(a) and np.isfinite(b) and 0 < b <= a):
+        raise ValueError(f"a, b: need finite a >= b > 0 (semi-axes), got a = {a}, b = {b}")
+    return a, b
+
+
+def _count_degree(kind, degree, controls, n) -> tuple[int, int]:
+    if isinstance(degree, bool) or not isinstance(degree, int | np.integer) or degree < 1:
+        raise ValueError(f"degree: must be an integer >= 1, got {degree!r}")
+    limit = model.LIMITS["control_poses"]
+    if controls is None:
+        count = n if kind == "bspline" else int(degree) + 1
+    elif isinstance(controls, bool) or not isinstance(controls, int | np.integer):
+        raise ValueError(f"controls: must be an integer, got {controls!r}")
+    else:
+        count = int(controls)
+    deg = count - 1 if kind == "bezier" else int(degree)
+    if count < deg + 1 or count < 2:
+        raise ValueError(f"controls: degree {deg} needs at least {deg + 1} control poses, "
+                         f"got {count}")
+    if n < count:
+        raise ValueError(f"poses: {count} control poses need at least {count} given poses, "
+                         f"got {n}")
+    if count > limit:
+        raise ValueError(f"controls: at most {limit} control poses (the scenario limit), "
+                         f"got {count}; give fewer controls")
+    return count, deg
+
+
+def _positive(values, n: int, name: str) -> np.ndarray:
+    if values is None:
+        return np.ones(n)
+    v = np.asarray(values, dtype=np.float64)
+    if v.shape != (n,):
+        raise ValueError(f"{name}: expected {n} values, got shape {v.shape}")
+    bad = ~(np.isfinite(v) & (v > 0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name}[{i}]: must be a finite number > 0, got {v[i]}")
+    return v
+
+
+def _solve(prob: _Problem, *, fit_weights, free_ends, refine) -> FitResult:
+    ctrl, w, s, nfev = solve.run(prob, fit_weights=fit_weights, free_ends=free_ends,
+                                 refine=refine)
+    spec = prob.spec
+    m = spec.motion(ctrl, w, s)
+    return FitResult(
+        kind=spec.kind, degree=spec.degree, control=ctrl, weights=w, knots=spec.knots,
+        e=spec.e, frame=spec.frame, a=prob.a, b=prob.b, metric=prob.metric.name, params=s,
+        fitted=m, residual_norm=shape_distance(m, prob.poses, prob.a, prob.b),
+        residual_position=np.hypot(*(m[:, :2] - prob.poses[:, :2]).T),
+        residual_deg=np.abs(np.rad2deg(m[:, 2] - prob.poses[:, 2])),
+        objective=solve.objective(prob, ctrl, w, s), evaluations=nfev)
