@@ -19,6 +19,7 @@ from shapemotion.cli.commands import (
     cmd_run,
 )
 from shapemotion.cli.common import Parser
+from shapemotion.cli.fit_command import add_fit_parser
 from shapemotion.model import DEFAULTS, FRAMES, LIMITS, OBJECTIVES
 
 _FRAME_HELP = ("frame of Eq. (25): start (the first control pose's, invariant under rigid "
@@ -202,6 +203,6 @@ def build_parser() -> argparse.ArgumentParser:
         return _add(name, parents=[common], **kw)
 
     sub.add_parser = add_parser
-    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize):
+    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize, add_fit_parser):
         add(sub)
     return parser
