@@ -35,14 +35,12 @@ def fit_png(res: FitResult, given: np.ndarray, outline: np.ndarray, *, title: st
     fig = Figure(figsize=(11, 5), dpi=dpi)
     ax, bars = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
     closed = np.vstack([outline, outline[:1]])
-    for k, pose in enumerate(given):
-        pts = transform_points(pose, closed)
+    for k, pts in enumerate(transform_points(given, closed)):
         ax.fill(pts[:, 0], pts[:, 1], color="0.6", alpha=0.25, lw=0,
                 label="given poses" if k == 0 else None)
         ax.plot(pts[:, 0], pts[:, 1], color="0.45", lw=0.8)
     motion = res.poses_at(np.linspace(0.0, 1.0, samples))
-    for k, pose in enumerate(motion):
-        pts = transform_points(pose, closed)
+    for k, pts in enumerate(transform_points(motion, closed)):
         ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=0.6, alpha=0.55,
                 label="fitted motion" if k == 0 else None)
     path = res.poses_at(np.linspace(0.0, 1.0, 400))
