@@ -7,8 +7,8 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import SCENARIOS
 
+from conftest import SCENARIOS
 from shapemotion.cli import main
 from shapemotion.fit import fit_motion
 
