@@ -29,6 +29,14 @@ KINDS = ("bezier", "bspline")
 METRICS = ("object", "xytheta")
 
 
+def _max(v) -> float:
+    return float(np.max(v))
+
+
+def _rms(v) -> float:
+    return float(np.sqrt(np.mean(np.square(v))))
+
+
 @dataclass(frozen=True, eq=False)
 class FitResult:
     """A fitted motion and how well it matches the given poses.
@@ -61,29 +69,13 @@ class FitResult:
     evaluations: int
     baseline: FitResult | None = None
 
-    @property
-    def max_norm(self) -> float:
-        return float(self.residual_norm.max())
-
-    @property
-    def rms_norm(self) -> float:
-        return float(np.sqrt(np.mean(self.residual_norm ** 2)))
-
-    @property
-    def max_position(self) -> float:
-        return float(self.residual_position.max())
-
-    @property
-    def rms_position(self) -> float:
-        return float(np.sqrt(np.mean(self.residual_position ** 2)))
-
-    @property
-    def max_deg(self) -> float:
-        return float(self.residual_deg.max())
-
-    @property
-    def rms_deg(self) -> float:
-        return float(np.sqrt(np.mean(self.residual_deg ** 2)))
+    # max and RMS of each residual: max_norm, rms_norm, max_position, ... (floats)
+    max_norm = property(lambda self: _max(self.residual_norm))
+    rms_norm = property(lambda self: _rms(self.residual_norm))
+    max_position = property(lambda self: _max(self.residual_position))
+    rms_position = property(lambda self: _rms(self.residual_position))
+    max_deg = property(lambda self: _max(self.residual_deg))
+    rms_deg = property(lambda self: _rms(self.residual_deg))
 
     def poses_at(self, s, order: int = 0) -> np.ndarray:
         """The fitted motion at s (shape as :func:`~shapemotion.motion.bspline`)."""
@@ -159,49 +151,39 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
         Given principal-frame poses ``(x, y, theta)``, radians, in order.
     a, b : float
         Semi-axes of the body's inertia ellipse, ``a ≥ b > 0`` (they define Eq. 5).
-    kind : {"bspline", "bezier"}
-    degree : int
-        B-spline degree p (default 3). For "bezier" the degree is ``controls − 1``; it
-        is used only to set ``controls = degree + 1`` when ``controls`` is None.
+    kind, degree : {"bspline", "bezier"}, int
+        The motion; a Bézier motion's degree is ``controls − 1``.
     controls : int, optional
-        Number of control poses, ``degree + 1 ≤ controls ≤ N``. Default: N for a
-        B-spline (interpolation), ``degree + 1`` for a Bézier motion.
-    e : float, optional
-        Shape ratio of the motion, default ``b / a``.
-    frame : {"start", "world", "pair"}
+        Control poses, ``degree + 1 ≤ controls ≤ N``. Default: N for a B-spline (it
+        interpolates), ``degree + 1`` for a Bézier motion.
+    e, frame
+        As for :func:`~shapemotion.motion.bspline`; e defaults to ``b / a``.
     fit_weights : bool
-        Also fit the motion weights (``weights[0]`` stays 1: only ratios matter),
-        within the supported weight ratio.
+        Also fit the weights (``weights[0]`` stays 1: only ratios matter).
     parametrize : {"objectnorm", "chord", "uniform", "given"}
         Initial parameters: cumulative object-norm distance (Eq. 5), cumulative
         ``sqrt(dx² + dy² + dθ²)``, even, or ``params``.
     params : array_like, shape (N,), optional
         Strictly increasing parameters in [0, 1], for "given".
     pose_weights : array_like, shape (N,), optional
-        Positive weights ω_i of the given poses in the objective (default 1).
+        Positive weights ω_i of the given poses (default 1).
     free_ends : bool
-        By default the first and last poses are matched exactly (they are the end
-        control poses, removed from the unknowns); True fits them like the others.
+        Fit the first and last poses like the others instead of matching them exactly.
     knots : array_like, optional
-        B-spline knots; default placed from the initial parameters (see
-        :func:`~shapemotion.fit.params.averaged_knots`). Kept fixed.
+        Fixed B-spline knots; default placed from the initial parameters
+        (:func:`~shapemotion.fit.params.averaged_knots`).
     weights : array_like, shape (controls,), optional
         Motion weights (fixed, or the start for ``fit_weights``); default 1.
-    metric : {"object", "xytheta"}
-        Minimise Eq. (5), or plain ``dx² + dy² + (angle_scale·dθ)²``.
-    angle_scale : float
-        Length per radian in the "xytheta" metric (1: unit weights).
+    metric, angle_scale : {"object", "xytheta"}, float
+        Eq. (5), or ``dx² + dy² + (angle_scale·dθ)²`` (angle_scale 1: unit weights).
     refine : bool, optional
-        Refine the parameters: after a fit at the initial parameters, fit again with
-        every pose at its foot point on the trial motion (Newton on each s_i with the
-        motion's exact s-derivatives, at every evaluation), accepting steps while the
-        objective falls. Default: True unless ``parametrize == "given"``.
+        After a fit at the initial parameters, fit again with every pose at its foot
+        point on the trial motion (Newton on s_i with the motion's exact s-derivatives,
+        at every evaluation) while the objective falls. Default: unless "given".
     compare : bool
-        Also fit in the unit-weight (x, y, θ) metric with chord parameters (or the same
-        parameters as given) and keep it as ``baseline``.
+        Also fit in the unit-weight (x, y, θ) metric (``baseline``, chord parameters).
     jacobian : {"exact", "2-point"}
-        Forward-mode derivatives through the recursion, or scipy's finite differences
-        (for measuring only).
+        Forward mode through the recursion, or scipy's finite differences (to measure).
 
     Returns
     -------
@@ -210,8 +192,7 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
     Raises
     ------
     ValueError
-        Bad arguments, naming the argument and value (``poses[i]`` for a duplicate pose
-        under a distance-based parametrisation).
+        Bad arguments, naming the argument and value (``poses[i]`` for a duplicate).
 
     Examples
     --------
@@ -221,22 +202,21 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
     >>> res.control.shape, bool(res.rms_norm < 0.01)
     ((5, 3), True)
     """
-    prob = _setup(poses, a=a, b=b, kind=kind, degree=degree, controls=controls, e=e,
-                  frame=frame, parametrize=parametrize, params=params,
-                  pose_weights=pose_weights, knots=knots, weights=weights, metric=metric,
-                  angle_scale=angle_scale, jacobian=jacobian)
+    same = {"kind": kind, "degree": degree, "controls": controls, "e": e, "frame": frame,
+            "params": params, "pose_weights": pose_weights, "knots": knots, "weights": weights,
+            "jacobian": jacobian}
+    prob = _setup(poses, a=a, b=b, parametrize=parametrize, metric=metric,
+                  angle_scale=angle_scale, **same)
     refine = parametrize != "given" if refine is None else bool(refine)
-    res = _solve(prob, fit_weights=bool(fit_weights), free_ends=bool(free_ends),
-                 refine=refine)
-    if compare:
-        base_param = "chord" if parametrize == "objectnorm" else parametrize
-        base = fit_motion(poses, a=a, b=b, kind=kind, degree=degree, controls=controls, e=e,
-                          frame=frame, fit_weights=fit_weights, parametrize=base_param,
-                          params=params, pose_weights=pose_weights, free_ends=free_ends,
-                          knots=knots, weights=weights, metric="xytheta", angle_scale=1.0,
-                          refine=refine, compare=False, jacobian=jacobian)
-        res = replace(res, baseline=base)
-    return res
+    res = _solve(prob, fit_weights=bool(fit_weights), free_ends=bool(free_ends), refine=refine)
+    if not compare:
+        return res
+    # the comparison: unit-weight x, y, θ throughout (chord parameters, "xytheta")
+    base = fit_motion(poses, a=a, b=b, fit_weights=fit_weights, free_ends=free_ends,
+                      parametrize="chord" if parametrize == "objectnorm" else parametrize,
+                      metric="xytheta", angle_scale=1.0, refine=refine, compare=False,
+                      **same)
+    return replace(res, baseline=base)
 
 
 @dataclass(frozen=True, eq=False)
