@@ -1,12 +1,12 @@
 """The least-squares solves behind :func:`~shapemotion.fit.fit_motion`.
 
-Unknowns: the free control poses (all but the two ends unless ``free_ends``), the log
-of every weight but the first when weights are fitted (only weight ratios change the
-motion, and the log keeps them positive), and in the final joint solve the free
-parameters s_i. scipy's ``least_squares`` (trust-region reflective, for the bounds on
-log-weights and s) gets the exact Jacobian: control columns from forward mode through
-the recursion (:mod:`shapemotion.fit._jacobian`), s columns from the motion's own
-exact s-derivatives.
+Unknowns: the free control poses (all but the two ends unless ``free_ends``) and the
+log of every weight but the first when weights are fitted (only weight ratios change
+the motion, and the log keeps them positive, bounded to the supported ratio). The
+parameters s_i of the inner poses are eliminated by foot-point projection (see
+:func:`_reduced_fns`); the end poses keep s = 0 and 1. scipy's ``least_squares``
+(trust-region reflective) gets the control Jacobian exactly, by forward mode through
+the recursion (:mod:`shapemotion.fit._jacobian`).
 """
 
 from __future__ import annotations
@@ -28,31 +28,28 @@ _START_TOL = 1e-6  # ... but a fit that only starts the refinement can stop earl
 class _Layout:
     """Which control poses, weights and parameters are unknowns, and their packing."""
 
-    def __init__(self, count: int, n: int, *, free_ends: bool, fit_weights: bool,
-                 joint: bool):
+    def __init__(self, count: int, n: int, *, free_ends: bool, fit_weights: bool):
         inner = slice(None) if free_ends else slice(1, -1)
         self.free = np.arange(count)[inner]
         self.rows = np.arange(n)[inner]  # poses in the residual (fixed ends match exactly)
+        # the end poses keep s = 0 and 1 even when free: the motion starts at the first
+        self.moving = np.arange(n)[1:-1]
         self.wfree = np.arange(1, count) if fit_weights else np.arange(0)
-        self.sfree = self.rows if joint else np.arange(0)
 
-    def pack(self, ctrl, w, s) -> np.ndarray:
-        return np.concatenate([ctrl[self.free].ravel(), np.log(w[self.wfree]), s[self.sfree]])
+    def pack(self, ctrl, w) -> np.ndarray:
+        return np.concatenate([ctrl[self.free].ravel(), np.log(w[self.wfree])])
 
-    def unpack(self, z, ctrl, w, s):
-        ctrl, w, s = ctrl.copy(), w.copy(), s.copy()
+    def unpack(self, z, ctrl, w):
+        ctrl, w = ctrl.copy(), w.copy()
         k = 3 * self.free.size
         ctrl[self.free] = z[:k].reshape(-1, 3)
-        w[self.wfree] = np.exp(z[k : k + self.wfree.size])
-        s[self.sfree] = z[k + self.wfree.size :]
-        return ctrl, w, s
+        w[self.wfree] = np.exp(z[k:])
+        return ctrl, w
 
     def bounds(self):
         half = 0.5 * np.log(model.LIMITS["weight_ratio"])  # with w_0 = 1: ratio <= limit
-        lo = np.concatenate([np.full(3 * self.free.size, -np.inf),
-                             np.full(self.wfree.size, -half), np.zeros(self.sfree.size)])
-        hi = np.concatenate([np.full(3 * self.free.size, np.inf),
-                             np.full(self.wfree.size, half), np.ones(self.sfree.size)])
+        lo = np.r_[np.full(3 * self.free.size, -np.inf), np.full(self.wfree.size, -half)]
+        hi = np.r_[np.full(3 * self.free.size, np.inf), np.full(self.wfree.size, half)]
         return lo, hi
 
 
@@ -78,27 +75,22 @@ def _jac(prob, lay, ctrl, w, s) -> np.ndarray:
     cols = [jm[:, :, lay.free, :3].reshape(3 * k, -1)]
     if lay.wfree.size:
         cols.append(jm[:, :, lay.wfree, 3].reshape(3 * k, -1) * w[lay.wfree])
-    if lay.sfree.size:  # residual k depends on s_k alone: a block diagonal
-        ds = spec.motion(ctrl, w, sr, order=1)[1] * scale
-        block = np.zeros((k, 3, k))
-        block[np.arange(k), :, np.arange(k)] = ds
-        cols.append(block.reshape(3 * k, k))
     return np.nan_to_num(np.hstack(cols), nan=0.0, posinf=_BIG, neginf=-_BIG)
 
 
-def _residual_fns(prob, lay, ctrl0, w0, s0):
+def _residual_fns(prob, lay, ctrl0, w0, s):
     def fun(z):
-        return _resid(prob, lay, *lay.unpack(z, ctrl0, w0, s0))
+        return _resid(prob, lay, *lay.unpack(z, ctrl0, w0), s)
 
     def jac(z):
-        return _jac(prob, lay, *lay.unpack(z, ctrl0, w0, s0))
+        return _jac(prob, lay, *lay.unpack(z, ctrl0, w0), s)
 
     return fun, jac
 
 
 def _lsq(prob, lay, ctrl, w, s, tol=_TOL):
     """Minimise over the layout's unknowns; returns ctrl, w, s and the evaluations."""
-    z0 = lay.pack(ctrl, w, s)
+    z0 = lay.pack(ctrl, w)
     if z0.size == 0:
         return ctrl, w, s, 0
     lo, hi = lay.bounds()
@@ -107,8 +99,8 @@ def _lsq(prob, lay, ctrl, w, s, tol=_TOL):
     res = least_squares(fun, z0, jac=jac if prob.jacobian == "exact" else "2-point",
                         bounds=(lo, hi), method="trf", x_scale="jac", ftol=tol, xtol=tol,
                         gtol=tol, max_nfev=100 + 10 * z0.size)
-    c, ww, ss = lay.unpack(res.x, ctrl, w, s)
-    return c, ww, ss, int(res.nfev)
+    c, ww = lay.unpack(res.x, ctrl, w)
+    return c, ww, s, int(res.nfev)
 
 
 def objective(prob, ctrl, w, s) -> float:
@@ -182,7 +174,7 @@ def project(prob, ctrl, w, s, idx, iterations: int = 12) -> np.ndarray:
 def _reduced_fns(prob, lay, ctrl0, w0, s0):
     """Residuals of the controls alone, each pose at its foot point (variable projection).
 
-    Every evaluation projects the free poses onto the trial motion (:func:`project`,
+    Every evaluation projects the inner poses onto the trial motion (:func:`project`,
     warm-started from the parameters of the best evaluation so far), so the parameters
     are eliminated: the Gauss–Newton problem keeps 3 unknowns per free control pose
     instead of one more per given pose. Its Jacobian is the control Jacobian with each
@@ -193,14 +185,13 @@ def _reduced_fns(prob, lay, ctrl0, w0, s0):
     """
     rows = lay.rows
     best = {"cost": np.inf, "s": s0.copy()}
-
     last = {"z": None}
 
     def at(z):  # jac(z) follows fun(z) at the same z: project once
         if last["z"] is not None and np.array_equal(z, last["z"]):
             return last["value"]
-        ctrl, w, _ = lay.unpack(z, ctrl0, w0, s0)
-        value = ctrl, w, project(prob, ctrl, w, best["s"], rows)
+        ctrl, w = lay.unpack(z, ctrl0, w0)
+        value = ctrl, w, project(prob, ctrl, w, best["s"], lay.moving)
         last.update(z=z.copy(), value=value)
         return value
 
@@ -221,6 +212,7 @@ def _reduced_fns(prob, lay, ctrl0, w0, s0):
         sq = np.sqrt(prob.omega[rows])
         m, d1 = prob.spec.motion(ctrl, w, s[rows], order=1)
         tangent = d1 * np.stack([sq, sq, sq * prob.metric.dtheta(m, prob.poses[rows])], 1)
+        tangent[(rows == 0) | (rows == prob.poses.shape[0] - 1)] = 0.0  # ends keep 0 and 1
         tt = np.maximum(np.sum(tangent * tangent, axis=1), 1e-300)
         proj = np.einsum("kc,kcj->kj", tangent, jc) / tt[:, None]
         return (jc - tangent[:, :, None] * proj[:, None, :]).reshape(3 * rows.size, -1)
@@ -233,7 +225,7 @@ def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool):
     its foot point. Returns ``ctrl, w, s, evaluations``."""
     count = prob.spec.knots.shape[0] - prob.spec.degree - 1
     n = prob.poses.shape[0]
-    lay = _Layout(count, n, free_ends=free_ends, fit_weights=fit_weights, joint=False)
+    lay = _Layout(count, n, free_ends=free_ends, fit_weights=fit_weights)
     w = prob.weights / prob.weights[0]
     # only a start when the parameters are refined next: no need to converge to round-off
     first_tol = _START_TOL if refine and count < n else _TOL
@@ -244,13 +236,13 @@ def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool):
     if not refine or count == n or obj <= 1e-30 * scale:
         return ctrl, w, s, nfev
     fun, jac, best = _reduced_fns(prob, lay, ctrl, w, s)
-    z0 = lay.pack(ctrl, w, s)
+    z0 = lay.pack(ctrl, w)
     lo, hi = lay.bounds()
     res = least_squares(fun, z0, jac=jac if prob.jacobian == "exact" else "2-point",
                         bounds=(lo, hi), method="trf", x_scale="jac", ftol=_TOL, xtol=_TOL,
                         gtol=_TOL, max_nfev=100 + 10 * z0.size)
-    c2, w2, _ = lay.unpack(res.x, ctrl, w, s)
-    s2 = project(prob, c2, w2, best["s"], lay.rows)
+    c2, w2 = lay.unpack(res.x, ctrl, w)
+    s2 = project(prob, c2, w2, best["s"], lay.moving)
     if objective(prob, c2, w2, s2) <= obj:
         ctrl, w, s = c2, w2, s2
     return ctrl, w, s, nfev + int(res.nfev)
