@@ -208,3 +208,21 @@ def test_duplicate_consecutive_poses_are_refused_under_objectnorm():
     dup = np.insert(poses, 4, poses[3], axis=0)
     with pytest.raises(ValueError, match=r"poses\[4\]: equal to poses\[3\]"):
         fit_motion(dup, a=2.0, b=0.2, controls=5)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_rigid_change_of_world_frame_moves_the_fit_with_it(seed):
+    """Eq. (5) is invariant under rigid motions, frame "start" is equivariant, the
+    object-norm parameters do not change and the linear start fit rotates with the data,
+    so fitting the moved poses gives the moved fit (a check no single formula gives)."""
+    from shapemotion.motion import compose
+
+    rng = np.random.default_rng(seed)
+    g = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-np.pi, np.pi)])
+    poses = _plank_keyframes()
+    kw = {"a": 2.0, "b": 0.3, "controls": 6, "compare": False}
+    res = fit_motion(poses, **kw)
+    moved = fit_motion(compose(g, poses), **kw)
+    np.testing.assert_allclose(moved.params, res.params, atol=1e-7)
+    np.testing.assert_allclose(moved.control, compose(g, res.control), atol=1e-6)
+    np.testing.assert_allclose(moved.residual_norm, res.residual_norm, atol=1e-8)
