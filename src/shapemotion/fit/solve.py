@@ -129,45 +129,55 @@ def initial_controls(prob, lay) -> np.ndarray:
     return ctrl
 
 
+def _newton_terms(prob, ctrl, w, s, target):
+    """``g = |ρ|²`` and its first two s-derivatives, from one order-2 motion evaluation."""
+    r, r1, r2 = prob.metric.jets(prob.spec.motion(ctrl, w, s, order=2), target)
+    return (np.sum(r * r, axis=1), 2.0 * np.sum(r * r1, axis=1),
+            2.0 * (np.sum(r1 * r1, axis=1) + np.sum(r * r2, axis=1)))
+
+
 def project(prob, ctrl, w, s, idx, iterations: int = 12) -> np.ndarray:
     """Foot points: Newton on each ``s_i`` (``i`` in ``idx``) for the nearest motion pose.
 
     ``g(s) = |ρ(s)|²`` with exact ρ', ρ'' from the motion's s-derivatives; a step is
-    kept only where it lowers g (halved up to six times), s stays in [0, 1], and a pose
-    drops out once no step lowers g or its step falls below 1e-9.
+    kept only where it lowers g (halved up to four times), s stays in [0, 1], and a pose
+    drops out once no step lowers g or its step falls below 1e-9 (Newton converges
+    quadratically: the next step would be below the round-off of s). Each trial is
+    evaluated to second order, so an accepted trial also gives the next Newton step.
     """
     s = s.copy()
-    metric, spec = prob.metric, prob.spec
-    active = np.asarray(idx)
+    idx = np.asarray(idx)
+    target, si = prob.poses[idx], s[idx]
+    g, g1, g2 = _newton_terms(prob, ctrl, w, si, target)
+    active = np.ones(si.shape, dtype=bool)
     for _ in range(iterations):
-        target, si = prob.poses[active], s[active]
-        r, r1, r2 = metric.jets(spec.motion(ctrl, w, si, order=2), target)
-        g = np.sum(r * r, axis=1)
-        g1 = 2.0 * np.sum(r * r1, axis=1)
-        g2 = 2.0 * (np.sum(r1 * r1, axis=1) + np.sum(r * r2, axis=1))
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(g2 > 0, -g1 / g2, -0.05 * np.sign(g1))
         step = np.clip(np.nan_to_num(step), -0.1, 0.1)
-        step = np.clip(si + step, 0.0, 1.0) - si
-        todo = np.abs(step) > 1e-15
+        step = np.where(active, np.clip(si + step, 0.0, 1.0) - si, 0.0)
+        # a Newton step under 1e-9 means converged: the step after it would be below
+        # the round-off of s, so it is taken without a trial (which rounding could reject)
+        small = active & (np.abs(step) <= 1e-9)
+        si[small] += step[small]
+        active &= ~small
+        todo = active.copy()
         taken = np.zeros_like(step)
-        for _half in range(7):
+        for _half in range(5):
             if not todo.any():
                 break
-            trial = si[todo] + step[todo]
-            rt = metric.rho(spec.motion(ctrl, w, trial), target[todo])
-            better = np.sum(rt * rt, axis=1) < g[todo]
-            where = np.flatnonzero(todo)[better]
-            si[where], taken[where] = trial[better], step[where]
-            todo[where] = False
+            where = np.flatnonzero(todo)
+            trial = si[where] + step[where]
+            gt, g1t, g2t = _newton_terms(prob, ctrl, w, trial, target[where])
+            better = gt < g[where]
+            k = where[better]
+            si[k], g[k], g1[k], g2[k] = trial[better], gt[better], g1t[better], g2t[better]
+            taken[k] = step[k]
+            todo[k] = False
             step *= 0.5
-        s[active] = si
-        # Newton converges quadratically: after a step under 1e-9 the next one is below
-        # the round-off of s, and a pose no step improved is at its foot point.
-        keep = np.abs(taken) > 1e-9
-        if not keep.any():
+        active &= np.abs(taken) > 1e-9
+        if not active.any():
             break
-        active = active[keep]
+    s[idx] = si
     return s
 
 
