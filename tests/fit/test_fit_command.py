@@ -157,3 +157,12 @@ def test_bad_input_is_one_error_line_exit_2_and_nothing_written(tmp_path, capsys
 def test_csv_without_body_is_refused(tmp_path, capsys):
     code, err = _run(["fit", _csv(tmp_path, GOOD), "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "--body: required when POSES is a CSV file" in err
+
+
+def test_interpolating_more_poses_than_the_control_limit_asks_for_controls(tmp_path, capsys,
+                                                                            set_limit):
+    set_limit("control_poses", 5)
+    code, err = _run(["fit", _csv(tmp_path, GOOD), "--body", "box:4x0.4", "--out",
+                      str(tmp_path / "o")], capsys)
+    assert code == 2 and "--controls: at most 5 control poses, got 6" in err
+    assert "give --controls" in err

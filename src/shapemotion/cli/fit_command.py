@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shapemotion.errors import InputError, UsageError
+from shapemotion.errors import InputError, LimitError, UsageError
 from shapemotion.model import LIMITS
 
 __all__ = ["add_fit_parser", "cmd_fit"]
@@ -124,7 +124,7 @@ def _check_counts(args, given: _Given) -> int:
                              f"control poses, got {args.controls}")
     count = args.controls or (n if args.kind == "bspline" else degree + 1)
     if count > LIMITS["control_poses"]:
-        raise UsageError(f"--controls: at most {LIMITS['control_poses']} control poses, got "
+        raise LimitError(f"--controls: at most {LIMITS['control_poses']} control poses, got "
                          f"{count}" + ("" if args.controls else
                                        f" (one per pose of {given.file}): give --controls"))
     return degree
@@ -202,7 +202,7 @@ def _read_csv(file: str) -> _Given:
             raise UsageError(f"{file}: row {lines[0][0]}, {col}: unknown or repeated column "
                              f"(allowed: {', '.join(_COLUMNS + _OPTIONAL)})")
     if len(lines) - 1 > LIMITS["samples"]:
-        raise UsageError(f"{file}: at most {LIMITS['samples']} poses, got {len(lines) - 1}")
+        raise LimitError(f"{file}: at most {LIMITS['samples']} poses, got {len(lines) - 1}")
     values = {col: [] for col in header}
     for row, ln in lines[1:]:
         cells = [c.strip() for c in next(csv.reader([ln]))]
