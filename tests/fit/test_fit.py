@@ -117,9 +117,10 @@ def _plank_keyframes():
 
 
 def test_object_norm_fit_beats_the_unit_weight_xytheta_fit_on_the_shipped_plank():
-    """The shipped 4 x 0.4 plank through keyframes with large turns (up to 50° between
-    keyframes): its principal frame is its own frame (a box centred on the origin, long
-    side along x), a = 4/sqrt(3), b = a/10 (mean u² = a²/4 = 4²/12)."""
+    """The shipped 4 x 0.4 plank through keyframes with large turns (600° in steps of
+    40-70°): its principal frame is its own frame (a box centred on the origin, long
+    side along x), a = 4/sqrt(3), b = a/10 (mean u² = a²/4 = 4²/12). With 5 control poses
+    the gain is about 10 % (docs/fit.md); the test asks only for a gain at 5, 6 and 7."""
     a = 4.0 / np.sqrt(3.0)
     poses = _plank_keyframes()
     for controls in (5, 6, 7):

@@ -181,7 +181,8 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
         point on the trial motion (Newton on s_i with the motion's exact s-derivatives,
         at every evaluation) while the objective falls. Default: unless "given".
     compare : bool
-        Also fit in the unit-weight (x, y, θ) metric (``baseline``, chord parameters).
+        Also fit in the unit-weight (x, y, θ) metric (``baseline``, chord parameters),
+        and use its solution as a second start of this fit (keeping the better).
     jacobian : {"exact", "2-point"}
         Forward mode through the recursion, or scipy's finite differences (to measure).
 
@@ -208,15 +209,25 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
     prob = _setup(poses, a=a, b=b, parametrize=parametrize, metric=metric,
                   angle_scale=angle_scale, **same)
     refine = parametrize != "given" if refine is None else bool(refine)
-    res = _solve(prob, fit_weights=bool(fit_weights), free_ends=bool(free_ends), refine=refine)
-    if not compare:
-        return res
-    # the comparison: unit-weight x, y, θ throughout (chord parameters, "xytheta")
-    base = fit_motion(poses, a=a, b=b, fit_weights=fit_weights, free_ends=free_ends,
+    flags = {"fit_weights": bool(fit_weights), "free_ends": bool(free_ends), "refine": refine}
+    res = _solve(prob, **flags)
+    return _with_baseline(res, prob, flags, poses, a, b, parametrize, same) if compare else res
+
+
+def _with_baseline(res, prob, flags, poses, a, b, parametrize, same) -> FitResult:
+    """Add the unit-weight x, y, θ fit (chord parameters, "xytheta") as ``baseline``.
+
+    The problem is not convex: the baseline's solution is also a second start of the
+    object-norm fit, so the result never has a larger object-norm objective than it.
+    """
+    base = fit_motion(poses, a=a, b=b, fit_weights=flags["fit_weights"],
+                      free_ends=flags["free_ends"],
                       parametrize="chord" if parametrize == "objectnorm" else parametrize,
-                      metric="xytheta", angle_scale=1.0, refine=refine, compare=False,
-                      **same)
-    return replace(res, baseline=base)
+                      metric="xytheta", angle_scale=1.0, refine=flags["refine"],
+                      compare=False, **same)
+    alt = _solve(prob, **flags, start=(base.control, base.weights, base.params))
+    best = alt if alt.objective < res.objective else res
+    return replace(best, baseline=base, evaluations=res.evaluations + alt.evaluations)
 
 
 @dataclass(frozen=True, eq=False)
@@ -300,9 +311,9 @@ def _positive(values, n: int, name: str) -> np.ndarray:
     return v
 
 
-def _solve(prob: _Problem, *, fit_weights, free_ends, refine) -> FitResult:
+def _solve(prob: _Problem, *, fit_weights, free_ends, refine, start=None) -> FitResult:
     ctrl, w, s, nfev = solve.run(prob, fit_weights=fit_weights, free_ends=free_ends,
-                                 refine=refine)
+                                 refine=refine, start=start)
     spec = prob.spec
     m = spec.motion(ctrl, w, s)
     return FitResult(

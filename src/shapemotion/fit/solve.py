@@ -230,17 +230,20 @@ def _reduced_fns(prob, lay, ctrl0, w0, s0):
     return fun, jac, best
 
 
-def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool):
+def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool, start=None):
     """Fit the controls at the initial parameters, then (``refine``) with every pose at
-    its foot point. Returns ``ctrl, w, s, evaluations``."""
+    its foot point. ``start = (ctrl, w, s)`` replaces the linear start fit (a second
+    start, e.g. another metric's solution). Returns ``ctrl, w, s, evaluations``."""
     count = prob.spec.knots.shape[0] - prob.spec.degree - 1
     n = prob.poses.shape[0]
     lay = _Layout(count, n, free_ends=free_ends, fit_weights=fit_weights)
-    w = prob.weights / prob.weights[0]
     # only a start when the parameters are refined next: no need to converge to round-off
     first_tol = _START_TOL if refine and count < n else _TOL
-    ctrl, w, s, nfev = _lsq(prob, lay, initial_controls(prob, lay), w, prob.s.copy(),
-                            first_tol)
+    if start is None:
+        ctrl, w, s = initial_controls(prob, lay), prob.weights / prob.weights[0], prob.s
+    else:
+        ctrl, w, s = (np.array(v, dtype=np.float64) for v in start)
+    ctrl, w, s, nfev = _lsq(prob, lay, ctrl, w / w[0], s.copy(), first_tol)
     obj = objective(prob, ctrl, w, s)
     scale = float(np.sum(prob.omega)) * max(1.0, float(np.abs(prob.poses[:, :2]).max())) ** 2
     if not refine or count == n or obj <= 1e-30 * scale:
