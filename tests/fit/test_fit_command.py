@@ -133,6 +133,8 @@ GOOD = "x,y,theta_deg\n0,0,0\n1,0.5,20\n2,1.5,60\n3,1.8,90\n4,2.5,140\n5,3,170\n
     (GOOD, ["--parametrize", "given"], "has no s column"),
     ("x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.4\n3,2,30,1\n", [],
      "row 4, s: must increase"),
+    ("x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.7\n3,2,30,0.9\n", [],
+     "row 5, s: must be 1 when the end poses are matched exactly"),
     ("x,y,theta_deg,weight\n0,0,0,1\n1,1,10,1\n2,2,20,-1\n3,2,30,1\n", [],
      "row 4, weight: must be > 0"),
     ("x,y,theta_deg,z\n0,0,0,1\n", [], "row 1, z: unknown or repeated column"),

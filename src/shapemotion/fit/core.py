@@ -208,6 +208,10 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
             "jacobian": jacobian}
     prob = _setup(poses, a=a, b=b, parametrize=parametrize, metric=metric,
                   angle_scale=angle_scale, **same)
+    if not free_ends and (prob.s[0] != 0.0 or prob.s[-1] != 1.0):
+        i = 0 if prob.s[0] != 0.0 else prob.s.shape[0] - 1
+        raise ValueError(f"params[{i}]: must be {0 if i == 0 else 1} when the end poses are "
+                         f"matched exactly (free_ends=False), got {prob.s[i]:g}")
     refine = parametrize != "given" if refine is None else bool(refine)
     flags = {"fit_weights": bool(fit_weights), "free_ends": bool(free_ends), "refine": refine}
     res = _solve(prob, **flags)
