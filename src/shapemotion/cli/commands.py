@@ -90,7 +90,7 @@ def cmd_check(args) -> int:
             e = f"{p.motion.e:.6g} ({p.motion.e_source})"
             print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
                   f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
-                  f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
+                  f"degree {len(m.poses) - 1}, frame {m.frame}, {m.samples} samples")
             ox, oy, oa = b.offset
             print(f"    principal frame in the body frame: centroid "
                   f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "

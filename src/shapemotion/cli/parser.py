@@ -20,6 +20,7 @@ from shapemotion.cli.commands import (
     cmd_schema,
 )
 from shapemotion.cli.common import Parser
+from shapemotion.cli.fit_command import add_fit_parser
 from shapemotion.model import DEFAULTS, FRAMES, LIMITS, OBJECTIVES
 
 _FRAME_HELP = ("frame of Eq. (25): start (the first control pose's, invariant under rigid "
@@ -215,6 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
         return _add(name, parents=[common], **kw)
 
     sub.add_parser = add_parser
-    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize, _schema):
+    for add in (_motion, _check, _run, _render, _figures, _compare, _optimize, add_fit_parser,
+                _schema):
         add(sub)
     return parser
