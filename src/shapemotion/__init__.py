@@ -9,6 +9,7 @@ from importlib import import_module
 from shapemotion._version import __version__
 from shapemotion.errors import DenominatorError, ScenarioError, ShapemotionError
 from shapemotion.motion import (
+    bspline,
     casteljau,
     compose,
     interpolants,
@@ -19,6 +20,7 @@ from shapemotion.motion import (
     relative,
     shape_distance,
     shape_distance_components,
+    through,
     transform_points,
     vertices_at,
 )
@@ -35,6 +37,8 @@ _LAZY = {
     "run_scenario": "shapemotion.pipeline",
     "RunResult": "shapemotion.pipeline",
     "swept_region": "shapemotion.measure",
+    "fit_motion": "shapemotion.fit",
+    "FitResult": "shapemotion.fit",
     "SweptRegion": "shapemotion.measure",
 }
 
@@ -43,6 +47,7 @@ __all__ = [
     "ScenarioError",
     "ShapemotionError",
     "__version__",
+    "bspline",
     "casteljau",
     "compose",
     "interpolants",
@@ -53,6 +58,7 @@ __all__ = [
     "relative",
     "shape_distance",
     "shape_distance_components",
+    "through",
     "transform_points",
     "vertices_at",
     *sorted(_LAZY),
