@@ -56,6 +56,8 @@ __all__ = [
     "Jet",
     "blend",
     "bounded_steps",
+    "interpolants",
+    "magnitudes",
     "step_travel",
 ]
 
@@ -275,6 +277,14 @@ class Jet:
         d2 = _sub(None, _add(_mul(c, _sqr(self.d1)), _mul(s, self.d2)))
         return Jet(c, _sub(None, _mul(s, self.d1)), d2)
 
+    def sin(self) -> Jet:
+        # sin(u)' = cos(u)·u', sin(u)'' = −sin(u)·u'² + cos(u)·u''
+        si = iv_sin(self.v)
+        if self.d1 is None and self.d2 is None:
+            return Jet(si)
+        c = iv_cos(self.v)
+        return Jet(si, _mul(c, self.d1), _sub(_mul(c, self.d2), _mul(si, _sqr(self.d1))))
+
     def meet(self, lo, hi) -> Jet:
         """Restrict the value to a range known to hold it (derivatives unchanged)."""
         return Jet(self.v.meet(lo, hi), self.d1, self.d2)
@@ -321,10 +331,21 @@ def blend(p: HomPoses, s: Jet, e2: Iv, q: Iv) -> HomPoses:
     ``q`` encloses 1 − e².
     """
     theta = p.theta()
+    fx, fy = interpolants(s, theta[1:] - theta[:-1], e2, q)
+
+    def mix(h: Jet, f: Jet) -> Jet:
+        return h[:-1] + (h[1:] - h[:-1]) * f
+
+    return HomPoses(mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy),
+                    mix(p.ht, s), mix(p.wt, s))
+
+
+def interpolants(s: Jet, theta12: Jet, e2: Iv, q: Iv) -> tuple[Jet, Jet]:
+    """Jets of ``f_x(s)``, ``f_y(s)`` of Eq. (25) for the turns ``theta12``, in intervals."""
     c_half = Jet.const(0.5 * q.lo, 0.5 * q.hi)  # halving is exact
     one = Jet.const(1.0)
     # c = (1 − e²)·(1 − cos θ12)/2 lies in [0, 1 − e²]
-    c = (c_half * (one - (theta[1:] - theta[:-1]).cos())).meet(0.0, q.hi)
+    c = (c_half * (one - theta12.cos())).meet(0.0, q.hi)
     e2j = Jet.const(e2.lo, e2.hi)
     sc = s * s * c
     # f_x = s·sqrt((e² + s²c)/(e² + c)); the ratio is in (0, 1], so f_x in [0, 1]
@@ -333,12 +354,7 @@ def blend(p: HomPoses, s: Jet, e2: Iv, q: Iv) -> HomPoses:
     # f_y = s·sqrt((1 − s²c)/(1 − c)); the ratio is >= 1, so f_y >= s >= 0
     ry = ((one - sc) * (one - c).recip()).meet(1.0, np.inf)
     fy = (s * ry.sqrt()).meet(0.0, np.inf)
-
-    def mix(h: Jet, f: Jet) -> Jet:
-        return h[:-1] + (h[1:] - h[:-1]) * f
-
-    return HomPoses(mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy),
-                    mix(p.ht, s), mix(p.wt, s))
+    return fx, fy
 
 
 # --------------------------------------------------------------------------- the motion
@@ -484,20 +500,7 @@ class CasteljauEnclosure:
         xm, ym, tm, *_ = self._run(parameter(mid, mid)) if mean_value else (x, y, t)
         off = Iv(_down(a - mid), _up(b - mid))
 
-        shape = a.shape
-
-        def first(f: Jet, fm: Jet) -> np.ndarray:
-            direct = f.deriv(1, shape).mag()
-            if not mean_value:
-                return direct
-            return np.minimum(direct, (fm.deriv(1, shape) + f.deriv(2, shape) * off).mag())
-
-        d1 = _norm_up(first(x, xm), first(y, ym))
-        t1 = first(t, tm)
-        d2 = _norm_up(x.deriv(2, shape).mag(), y.deriv(2, shape).mag())
-        t2 = t.deriv(2, shape).mag()
-        bad = ~(low > 0)
-        out = [np.where(bad | ~np.isfinite(v), np.inf, v) for v in (d1, t1, d2, t2)]
+        out = magnitudes((x, y, t), (xm, ym, tm) if mean_value else None, off, low)
         return DerivativeBounds(a, b, *out, weight_low=low, level=level, pair=pair)
 
     def speed_bound(self, a, b, r_max: float) -> np.ndarray:
@@ -511,6 +514,31 @@ class CasteljauEnclosure:
     def deviation_bound(self, a, b, r_max: float) -> np.ndarray:
         """How far such a point strays from its chord over each step (see DerivativeBounds)."""
         return self.bounds(a, b).deviation(r_max)
+
+
+def magnitudes(jets, mid_jets, off: Iv, low: np.ndarray) -> list[np.ndarray]:
+    """``[D1, T1, D2, T2]`` from the jets of x, y, θ over steps (``inf`` where not proven).
+
+    With ``mid_jets`` (the jets at each step's midpoint m) the first derivatives use
+    the tighter of the direct enclosure and the mean-value form
+    ``f'(m) + f''([a, b])·([a, b] − m)``, ``off`` enclosing ``[a, b] − m``.
+    """
+    shape = low.shape
+
+    def first(k: int) -> np.ndarray:
+        f = jets[k]
+        direct = f.deriv(1, shape).mag()
+        if mid_jets is None:
+            return direct
+        mv = mid_jets[k].deriv(1, shape) + f.deriv(2, shape) * off
+        return np.minimum(direct, mv.mag())
+
+    x, y, t = jets
+    d1 = _norm_up(first(0), first(1))
+    d2 = _norm_up(x.deriv(2, shape).mag(), y.deriv(2, shape).mag())
+    bad = ~(low > 0)
+    return [np.where(bad | ~np.isfinite(v), np.inf, v)
+            for v in (d1, first(2), d2, t.deriv(2, shape).mag())]
 
 
 def _steps(a, b):
