@@ -322,6 +322,26 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
         raise _motion_error(sc, exc) from None
 
 
+def _enclosure(m: MotionSpec):
+    """The proven enclosure of a mover's motion (kinds as ``motion.motion_enclosure``)."""
+    from shapemotion.motion.kind_enclosure import motion_enclosure
+
+    kind = getattr(m, "kind", "bezier")
+    extra = {} if kind == "bezier" else {"degree": getattr(m, "degree", 3),
+                                         "knots": getattr(m, "knots", None)}
+    if kind == "through":
+        extra = {"tangents": getattr(m, "tangents", None)}
+    weights = None if kind == "through" else m.weights
+    return motion_enclosure(kind, m.control, e=m.e, weights=weights, frame=m.frame, **extra)
+
+
+def _speed_bound(enc):
+    """``Track.speed_bound`` from an enclosure: proven sup speeds over steps."""
+    from shapemotion.motion.kind_enclosure import speed_bound
+
+    return lambda a, b, r_max: speed_bound(enc, a, b, r_max)
+
+
 def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunResult:
     from shapemotion import measure as swept
     from shapemotion import sim as playback
@@ -329,7 +349,8 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
                        poses_at=p.motion.poses_at, samples=p.motion.samples,
-                       tolerance=sc.playback.tolerance * p.body.size)
+                       tolerance=sc.playback.tolerance * p.body.size,
+                       speed_bound=_speed_bound(_enclosure(p.motion)))
         for p in prepared
     ]
     prop_s: list[float] = []

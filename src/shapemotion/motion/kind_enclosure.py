@@ -39,6 +39,7 @@ from shapemotion.motion.enclosure import (
     _steps,
     _up,
     blend,
+    bounded_steps,
     interpolants,
     magnitudes,
 )
@@ -46,7 +47,7 @@ from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
 from shapemotion.motion.through import catmull_rom_tangents, segment_controls, through
 
-__all__ = ["MotionEnclosure", "PairPoses", "motion_enclosure", "pair_blend"]
+__all__ = ["MotionEnclosure", "PairPoses", "motion_enclosure", "pair_blend", "speed_bound"]
 
 
 @dataclass(frozen=True)
@@ -317,3 +318,35 @@ def motion_enclosure(kind: str, control, *, e, weights=None, frame: str = "start
         return enc
     return MotionEnclosure(kind, control, e=e, weights=weights, frame=frame, degree=degree,
                            knots=knots, tangents=tangents)
+
+
+def speed_bound(enc, a, b, r_max: float, *, min_step: float = 2.0**-30) -> np.ndarray:
+    """Proven ``sup |d'| + r_max·|θ'|`` over each step ``[a[k], b[k]]``, shape (M,).
+
+    A step whose denominators the enclosure cannot exclude is split
+    (:func:`~shapemotion.motion.enclosure.bounded_steps`) and gets the largest
+    speed of its pieces.
+
+    Raises
+    ------
+    DenominatorError
+        Where a denominator cannot be excluded down to ``min_step``; its
+        ``s_interval`` is the piece.
+
+    Examples
+    --------
+    >>> enc = motion_enclosure("bezier", [[0, 0, 0], [3, 4, 1]], e=1.0)
+    >>> bool(np.allclose(speed_bound(enc, [0.0], [1.0], 2.0), 5.0 + 2.0 * 1.0))
+    True
+    """
+    a, b = _steps(a, b)
+    bd = enc.bounds(a, b)
+    speed = bd.speed(r_max)
+    bad = ~np.isfinite(speed)
+    if bad.any():
+        # rare (a strong weight's neighbourhood): one step at a time, so that any
+        # steps, overlapping or not, get their own pieces
+        for k in np.flatnonzero(bad).tolist():
+            pieces = bounded_steps(enc, a[k : k + 1], b[k : k + 1], min_step=min_step)
+            speed[k] = float(pieces.speed(r_max).max())
+    return speed

@@ -1,11 +1,21 @@
 """The motion bound: how far any point of a moving body can travel over a step in s.
 
 A body point ``p`` with ``|p| <= r_max`` from the frame origin moves at speed at
-most ``|x'(s)| + r_max·|θ'(s)|``. Everything in playback that must not miss a
-contact (detection, clearance, contact search, culling, physics sub-steps) uses
-:func:`path_bound` or, for a bare per-step estimate, :func:`chord_bound`. The
-formula ``|Δd| + r_max·|Δθ|`` is written once, in :func:`chord_bound`; a proven
-bound (issue 16) replaces it here and nowhere else.
+most ``|x'(s)| + r_max·|θ'(s)|``, so over ``[a, b]`` it travels at most ``(b − a)``
+times the supremum of that speed. Everything in playback that must not miss a
+contact (detection, clearance, contact search, culling) bounds the travel here:
+
+- a track with a ``speed_bound`` (the pipeline's movers) gets a *proven* bound:
+  :class:`TravelBound` asks it once per step of the first detection grid and
+  bounds every sub-step by that step's speed times the sub-step's width (a
+  supremum over a step bounds it over every part of the step), so refinement
+  costs no further enclosures;
+- a track without one (a library user's bare ``poses_at``) gets
+  :func:`path_bound`, an *estimate* from chord sums (no theorem backs it).
+
+:func:`step_travel` is the per-step bound on any grid, for callers outside
+detection (render's sub-steps). The formula ``|Δd| + r_max·|Δθ|`` of a chord is
+written once, in :func:`chord_bound`.
 """
 
 from __future__ import annotations
@@ -16,8 +26,8 @@ from shapemotion.errors import InputError
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.records import Track
 
-__all__ = ["MIN_STEP", "PATH_CONVERGED", "PATH_SUBSTEPS", "chord_bound", "path_bound",
-           "subdivide"]
+__all__ = ["MIN_STEP", "PATH_CONVERGED", "PATH_SUBSTEPS", "TravelBound", "chord_bound",
+           "path_bound", "step_travel", "subdivide"]
 
 #: Sub-steps per step in :func:`path_bound`; halving them gives the error estimate.
 PATH_SUBSTEPS = 4
@@ -51,8 +61,98 @@ def chord_bound(poses: np.ndarray, r_max: float) -> np.ndarray:
     return np.hypot(d[..., 0], d[..., 1]) + r_max * np.abs(d[..., 2])
 
 
+# Relative allowance for the few roundings in a travel bound computed from proven
+# speeds (each product and sum within 2^-53 relative; a handful of them).
+_ROUND = 2.0**-48
+
+
+def step_travel(track: Track, s, r_max: float | None = None) -> np.ndarray:
+    """Bound on how far any point of the body travels over each step of the grid ``s``.
+
+    Proven (``sup speed × width``, rounded up) when the track has a
+    ``speed_bound``; otherwise :func:`path_bound`'s estimate.
+
+    Parameters
+    ----------
+    track : Track
+    s : array_like, shape (N,)
+        Sorted parameters in [0, 1].
+    r_max : float, optional
+        Defaults to ``track.r_max``.
+
+    Returns
+    -------
+    ndarray, shape (N − 1,)
+
+    Examples
+    --------
+    >>> line = lambda s: np.outer(s, [3.0, 4.0, 0.0])  # speed 5, no turn
+    >>> t = Track("go", (), 1.0, line, 2, 1e-3, speed_bound=lambda a, b, r: np.full(len(a), 5.0))
+    >>> step_travel(t, [0.0, 0.5, 1.0]).tolist()  # doctest: +ELLIPSIS
+    [2.50000..., 2.50000...]
+    """
+    s = np.asarray(s, dtype=np.float64)
+    return path_bound(track, s[:-1], s[1:], r_max)
+
+
+class TravelBound:
+    """Travel bounds of one track over any steps, from one pass over a first grid.
+
+    With a proven ``speed_bound`` the speed of each grid step is asked once; a step
+    ``[a, b]`` then gets ``∫_a^b σ``, σ the piecewise constant speed bound of the
+    grid, rounded up (every sub-step of a grid step is bounded by that step's
+    supremum). Without one, every call is :func:`path_bound`'s estimate.
+
+    Examples
+    --------
+    >>> t = Track("go", (), 1.0, lambda s: np.outer(s, [1.0, 0, 0]), 2, 1e-3,
+    ...           speed_bound=lambda a, b, r: np.where(a < 0.5, 1.0, 3.0))
+    >>> tb = TravelBound(t, np.array([0.0, 0.5, 1.0]), 1.0)
+    >>> tb(np.array([0.25, 0.0]), np.array([0.75, 1.0])).round(12).tolist()  # 1/4 + 3/4
+    [1.0, 2.0]
+    """
+
+    def __init__(self, track: Track, grid: np.ndarray, r_max: float):
+        self.track, self.r_max = track, float(r_max)
+        self.grid = np.asarray(grid, dtype=np.float64)
+        self.proven = track.speed_bound is not None
+        if not self.proven:
+            self.steps = path_bound(track, self.grid[:-1], self.grid[1:], self.r_max)
+            return
+        self.speed = np.asarray(track.speed_bound(self.grid[:-1], self.grid[1:], self.r_max),
+                                dtype=np.float64)
+        full = np.diff(self.grid) * self.speed
+        self.steps = full * (1.0 + _ROUND)  # what path_bound gives on the grid
+        self._cum = np.concatenate([[0.0], np.cumsum(full)])
+        # |computed − exact| of a partial sum of n >= 0 terms is below n·2^-53 of the
+        # total (Higham, Thm 4.8 form); a difference of two such sums, twice that.
+        self._cum_err = 4.0 * len(full) * 2.0**-53 * float(self._cum[-1])
+
+    def __call__(self, a, b) -> np.ndarray:
+        """Bound on the travel over each step ``[a[k], b[k]]`` inside the grid, shape (M,)."""
+        a = np.asarray(a, dtype=np.float64)
+        b = np.asarray(b, dtype=np.float64)
+        if not self.proven:
+            return path_bound(self.track, a, b, self.r_max)
+        g, n = self.grid, len(self.grid) - 1
+        ka = np.clip(np.searchsorted(g, a, side="right") - 1, 0, n - 1)
+        kb = np.clip(np.searchsorted(g, b, side="left") - 1, 0, n - 1)
+        kb = np.maximum(kb, ka)
+        one = ka == kb
+        head = self.speed[ka] * np.where(one, b - a, g[ka + 1] - a)
+        tail = np.where(one, 0.0, self.speed[kb] * (b - g[kb]))
+        middle = np.where(one, 0.0, self._cum[kb] - self._cum[np.minimum(ka + 1, kb)]
+                          + self._cum_err)
+        return np.maximum(head + tail + middle, 0.0) * (1.0 + _ROUND)
+
+
 def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) -> np.ndarray:
-    """Upper bound on how far any point of the body travels over ``[a, b]``.
+    """How far any point of the body travels over ``[a, b]``: proven, or an estimate.
+
+    With ``track.speed_bound`` it is ``(b − a)·speed_bound(a, b)`` rounded up, a
+    proven upper bound. Without one it is the *estimate* below, which nothing
+    proves to be an upper bound (it could fall short where the motion changes
+    faster than its sub-steps resolve).
 
     The path of a body point is at most ``L = ∫ |x'| + r_max |θ'| ds``. Chord
     sums (:func:`chord_bound`) approach ``L`` from below, with an error that
@@ -93,6 +193,9 @@ def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) 
     m = len(a)
     if m == 0:
         return np.zeros(0)
+    if track.speed_bound is not None:
+        speed = np.asarray(track.speed_bound(a, b, r), dtype=np.float64)
+        return (b - a) * speed * (1.0 + _ROUND)
     f = np.linspace(0.0, 1.0, PATH_SUBSTEPS + 1)
     s = a[:, None] + (b - a)[:, None] * f[None, :]
     p = track_poses(track, s.ravel()).reshape(m, PATH_SUBSTEPS + 1, 3)

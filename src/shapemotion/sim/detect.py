@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from shapemotion import model
-from shapemotion.sim.bound import path_bound
+from shapemotion.sim.bound import TravelBound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.clearance import search_clearance
 from shapemotion.sim.contact import ContactGeometry, deepest_pair, placed, shape_core
@@ -49,6 +49,7 @@ class Detector:
         self.space = scene.space
         self.static_bb = scene.static_bb
         self.r_cap = math.inf  # set by run(): no radius beyond it can find more
+        self.travel: list[TravelBound] = []  # set by run(): per track, on the first grid
 
     def _scene_extent(self, poses: list) -> float:
         """A radius beyond which nothing else can be: twice the scene's diagonal."""
@@ -98,8 +99,9 @@ class Detector:
         s = np.unique(np.concatenate([np.linspace(0.0, 1.0, int(t.samples))
                                       for t in self.tracks]))
         poses = [track_poses(t, s) for t in self.tracks]
-        bounds = np.stack([path_bound(t, s[:-1], s[1:], r)
-                           for t, r in zip(self.tracks, self.r_max, strict=True)])
+        # one pass of the motion bound over the first grid; sub-steps reuse it
+        self.travel = [TravelBound(t, s, r) for t, r in zip(self.tracks, self.r_max, strict=True)]
+        bounds = np.stack([tb.steps for tb in self.travel])
         self.r_cap = self._scene_extent(poses)
         searches = [MoverSearch(self, i) for i in range(self.n_mov)]
         active = [i for i, ms in enumerate(searches) if ms.has_others]

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from shapemotion.sim.bound import MIN_STEP, path_bound, subdivide
+from shapemotion.sim.bound import MIN_STEP, subdivide
 from shapemotion.sim.refine import MoverSearch
 
 __all__ = ["GOLDEN_TOL", "S_TOL", "contact_runs"]
@@ -92,10 +92,9 @@ def _pair_path_bound(ms: MoverSearch, x_id: int, lo: np.ndarray, hi: np.ndarray)
     """Motion bound of the pair (mover, x_id) over each step ``[lo, hi]``."""
     det = ms.detector
     i = ms.index
-    bound = path_bound(det.tracks[i], lo, hi, det.r_max[i])
+    bound = det.travel[i](lo, hi)
     if x_id >= det.n_obs:
-        j = x_id - det.n_obs
-        bound = bound + path_bound(det.tracks[j], lo, hi, det.r_max[j])
+        bound = bound + det.travel[x_id - det.n_obs](lo, hi)
     return bound
 
 

@@ -35,8 +35,16 @@ class Track:
     samples : int
         The user's evenly spaced sample count (>= 2): the first detection grid.
     tolerance : float
-        Absolute tolerance in length units: contacts deeper than this are never
-        missed and the clearance is exact to it.
+        Absolute tolerance in length units: no contact deeper than this is missed
+        and the clearance is exact to it, *proven* when ``speed_bound`` is given
+        (up to the floating-point assumptions of docs/math.md, "Guarantees between
+        samples"), resting on an estimate of the motion's speed when it is not.
+    speed_bound : callable, optional
+        ``(a (M,), b (M,), r_max) -> (M,)``: a proven upper bound on
+        ``sup |x'(s)| + r_max·|θ'(s)|`` over each step ``[a[k], b[k]]``, as
+        :func:`shapemotion.motion.kind_enclosure.speed_bound` computes it (the
+        pipeline passes one for every mover). None: playback falls back on
+        :func:`~shapemotion.sim.bound.path_bound`'s estimate, which no theorem backs.
     """
 
     name: str
@@ -45,6 +53,7 @@ class Track:
     poses_at: Callable[[np.ndarray], np.ndarray]
     samples: int
     tolerance: float
+    speed_bound: Callable[[np.ndarray, np.ndarray, float], np.ndarray] | None = None
 
 
 @dataclass(frozen=True)

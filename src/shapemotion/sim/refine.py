@@ -1,4 +1,4 @@
-"""Guaranteed detection for one mover: bisect the steps where a contact could hide.
+"""Detection for one mover: bisect the steps where a contact could hide.
 
 Between two points ``a < b`` a signed distance changes by at most the pair's
 motion bound ``δ`` (the mover's own, plus the other mover's), so on ``[a, b]``
@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from shapemotion.sim.bound import MIN_STEP, path_bound
+from shapemotion.sim.bound import MIN_STEP
 from shapemotion.sim.points import Probe, SamplePoints
 
 __all__ = ["MoverSearch"]
@@ -64,11 +64,10 @@ class MoverSearch:
 
     def bound_to_any(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """Bound on the change of the distance to anything else over each step."""
-        det = self.detector
-        d = path_bound(det.tracks[self.index], lo, hi, det.r_max[self.index])
+        travel = self.detector.travel
+        d = travel[self.index](lo, hi)
         if self.others:
-            d = d + np.max([path_bound(det.tracks[j], lo, hi, det.r_max[j])
-                            for j in self.others], axis=0)
+            d = d + np.max([travel[j](lo, hi) for j in self.others], axis=0)
         return d
 
     def pair_bound(self, bounds_column: np.ndarray, other: int) -> float:
@@ -175,8 +174,8 @@ class MoverSearch:
         sa, sb = pts.s[a], pts.s[b]
         mid = 0.5 * (sa + sb)
         m = len(steps)
-        halves = np.stack([path_bound(t, np.concatenate([sa, mid]), np.concatenate([mid, sb]),
-                                      det.r_max[j]) for j, t in enumerate(det.tracks)])
+        lo, hi = np.concatenate([sa, mid]), np.concatenate([mid, sb])
+        halves = np.stack([tb(lo, hi) for tb in det.travel])
         left, right = halves[:, :m], halves[:, m:]
         # R >= δ/2 on both new steps; the old ends keep their (larger) radii
         radius = np.maximum(0.5 * np.maximum(self.to_any(left), self.to_any(right))
