@@ -12,6 +12,7 @@ median of several repeats.
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 
@@ -21,6 +22,7 @@ import pymunk
 from shapemotion import model
 from shapemotion import sim as pb
 from shapemotion.geometry import box_vertices
+from shapemotion.motion.kind_enclosure import motion_enclosure, speed_bound
 
 SQUARE = box_vertices(0.5, 0.5)
 R_MAX = float(np.hypot(0.25, 0.25))
@@ -32,10 +34,17 @@ def straight(p0, p1):
     return lambda s: p0 + np.asarray(s, dtype=np.float64)[:, None] * (p1 - p0)
 
 
-def track(samples: int) -> pb.Track:
-    # 20 units along x while turning one full turn: the path is y = 0.
-    return pb.Track("box", (SQUARE,), R_MAX, straight((-10.0, 0.0, 0.0), (10.0, 0.0, 2 * np.pi)),
-                    samples, 1e-3 * 2 * R_MAX)
+def track(samples: int, proven: bool = True) -> pb.Track:
+    # 20 units along x while turning one full turn: the path is y = 0. With
+    # ``proven`` it is the casteljau motion of the two end poses at e = 1 (the same
+    # straight, steady motion) with the proven speed bound the pipeline passes;
+    # otherwise a bare poses_at, bounded by the chord estimate.
+    ends = [(-10.0, 0.0, 0.0), (10.0, 0.0, 2 * np.pi)]
+    if not proven:
+        return pb.Track("box", (SQUARE,), R_MAX, straight(*ends), samples, 1e-3 * 2 * R_MAX)
+    enc = motion_enclosure("bezier", ends, e=1.0)
+    return pb.Track("box", (SQUARE,), R_MAX, enc.poses_at, samples, 1e-3 * 2 * R_MAX,
+                    speed_bound=lambda a, b, r: speed_bound(enc, a, b, r))
 
 
 def scattered(n: int, seed: int = 0, near: int = 3) -> list[model.Obstacle]:
@@ -76,19 +85,21 @@ def plain_loop(t: pb.Track, obstacles) -> float:
 
 
 def throughput(samples: int = 50_000, repeats: int = 9) -> None:
-    t = track(samples)
+    t, est = track(samples), track(samples, proven=False)
     obstacles = scattered(200, near=0)  # nothing within 2.5 units of the path
     m = pb.play([t], obstacles).movers[0]
-    base, ours = [], []
-    for _ in range(repeats):  # interleaved, so that both see the same noise
+    base, ours, estimated = [], [], []
+    for _ in range(repeats):  # interleaved, so that all see the same noise
         base.append(plain_loop(t, obstacles))
         ours.append(timed(lambda: pb.play([t], obstacles)))
-    b, o = statistics.median(base), statistics.median(ours)
+        estimated.append(timed(lambda: pb.play([est], obstacles)))
+    b, o, e = (statistics.median(x) for x in (base, ours, estimated))
     print(f"(1) {samples} poses, 200 obstacles, none near: queries {m.queries}, "
-          f"clearance {m.clearance.min:.4f}; medians of {repeats}")
-    print(f"    plain shape_query loop: {samples / b:,.0f} poses/s ({b * 1e3:.1f} ms)")
-    print(f"    play():                 {samples / o:,.0f} poses/s ({o * 1e3:.1f} ms)")
-    print(f"    ratio {b / o:.2f} (target >= 0.7)")
+          f"clearance {m.clearance.min:.4f}; medians of {repeats}; load {os.getloadavg()[0]:.2f}")
+    print(f"    plain shape_query loop:  {samples / b:,.0f} poses/s ({b * 1e3:.1f} ms)")
+    print(f"    play(), proven bound:    {samples / o:,.0f} poses/s ({o * 1e3:.1f} ms)")
+    print(f"    play(), chord estimate:  {samples / e:,.0f} poses/s ({e * 1e3:.1f} ms)")
+    print(f"    ratio {b / o:.2f} proven, {b / e:.2f} estimate (target >= 0.7)")
 
 
 def scaling(samples: int = 5_000, repeats: int = 5) -> None:

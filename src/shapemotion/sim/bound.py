@@ -95,10 +95,30 @@ def step_travel(track: Track, s, r_max: float | None = None) -> np.ndarray:
     return path_bound(track, s[:-1], s[1:], r_max)
 
 
+#: At most this many enclosures on a first grid: a finer grid shares one speed bound
+#: among consecutive steps. An enclosure costs ~10-25 µs a step (degree 1-3), so
+#: 50,000 steps would cost 0.2-1.2 s; 512 groups cost 4-13 ms, and a group of
+#: 1/512 of the motion is still narrow enough for a tight bound.
+MAX_GROUPS = 512
+
+
+def _grouped_speed(track: Track, grid: np.ndarray, r_max: float) -> np.ndarray:
+    """Proven speed bound per grid step; steps share their group's (a superset's) bound."""
+    n = len(grid) - 1
+    size = -(-n // MAX_GROUPS)
+    if size == 1:
+        return np.asarray(track.speed_bound(grid[:-1], grid[1:], r_max), dtype=np.float64)
+    first = np.arange(0, n, size)
+    last = np.minimum(first + size, n)
+    speed = np.asarray(track.speed_bound(grid[first], grid[last], r_max), dtype=np.float64)
+    return np.repeat(speed, last - first)
+
+
 class TravelBound:
     """Travel bounds of one track over any steps, from one pass over a first grid.
 
-    With a proven ``speed_bound`` the speed of each grid step is asked once; a step
+    With a proven ``speed_bound`` the speed of each grid step is asked once (of
+    each group of steps, beyond :data:`MAX_GROUPS` steps); a step
     ``[a, b]`` then gets ``∫_a^b σ``, σ the piecewise constant speed bound of the
     grid, rounded up (every sub-step of a grid step is bounded by that step's
     supremum). Without one, every call is :func:`path_bound`'s estimate.
@@ -119,8 +139,7 @@ class TravelBound:
         if not self.proven:
             self.steps = path_bound(track, self.grid[:-1], self.grid[1:], self.r_max)
             return
-        self.speed = np.asarray(track.speed_bound(self.grid[:-1], self.grid[1:], self.r_max),
-                                dtype=np.float64)
+        self.speed = _grouped_speed(track, self.grid, self.r_max)
         full = np.diff(self.grid) * self.speed
         self.steps = full * (1.0 + _ROUND)  # what path_bound gives on the grid
         self._cum = np.concatenate([[0.0], np.cumsum(full)])
