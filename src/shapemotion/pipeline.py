@@ -7,6 +7,7 @@ in one place only.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -292,7 +293,7 @@ def _motion_error(sc: Scenario, exc: DenominatorError):
 
 
 def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
-                 measures: bool = True) -> RunResult:
+                 measures: bool = True, swept_rtol: float = 1e-3) -> RunResult:
     """Play a scenario back and measure it.
 
     Parameters
@@ -305,18 +306,23 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     measures : bool
         Compute the swept region and overlap (the slowest measure); the
         collision results and lengths are always computed.
+    swept_rtol : float
+        Relative width ``(upper − lower)/lower`` to which the proven bracket on each
+        swept area (``SweptRegion.area_bounds``) is refined.
 
     Returns
     -------
     RunResult
     """
+    if not (isinstance(swept_rtol, (int, float)) and math.isfinite(swept_rtol) and swept_rtol > 0):
+        raise InputError(f"swept_rtol: must be a positive number, got {swept_rtol!r}")
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
     overridden = overrides.e is not None
     prepared = [prepare_mover(m, "override" if overridden and overrides.mover in (None, m.name)
                               else None) for m in sc.movers]
     try:
-        return _run(sc, overrides, prepared, measures)
+        return _run(sc, overrides, prepared, measures, swept_rtol)
     except DenominatorError as exc:
         # refinement reached an s between the loader's check points: name the mover
         raise _motion_error(sc, exc) from None
@@ -342,16 +348,29 @@ def _speed_bound(enc):
     return lambda a, b, r_max: speed_bound(enc, a, b, r_max)
 
 
-def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunResult:
+def _swept(swept, p: PreparedMover, enc, rtol: float):
+    """The swept region with its proven bracket; the estimate must lie inside it."""
+    region = swept.swept_region(p.body.outline, p.motion.poses_at, bracket=enc,
+                                bracket_rtol=rtol)
+    lower, upper = region.area_bounds
+    if not lower <= region.area <= upper:  # both come from the same chord regions
+        raise RuntimeError(f"mover {p.name!r}: swept area {region.area!r} outside its proven "
+                           f"bracket [{lower!r}, {upper!r}]")
+    return region
+
+
+def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool,
+         swept_rtol: float = 1e-3) -> RunResult:
     from shapemotion import measure as swept
     from shapemotion import sim as playback
 
+    encs = [_enclosure(p.motion) for p in prepared]
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
                        poses_at=p.motion.poses_at, samples=p.motion.samples,
                        tolerance=sc.playback.tolerance * p.body.size,
-                       speed_bound=_speed_bound(_enclosure(p.motion)))
-        for p in prepared
+                       speed_bound=_speed_bound(enc))
+        for p, enc in zip(prepared, encs, strict=True)
     ]
     prop_s: list[float] = []
     prop_poses: list[list[tuple[float, float, float]]] = []
@@ -366,12 +385,12 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
     bounds = (np.array([geometry.shape_bounds(o.shape)[:4] for o in sc.obstacles])
               if sc.obstacles else np.zeros((0, 4)))
     results = []
-    for p, coll in zip(prepared, played.movers, strict=True):
+    for p, coll, enc in zip(prepared, played.movers, encs, strict=True):
         m = p.motion
         s = np.linspace(0.0, 1.0, m.samples)
         region = overlap = None
         if measures:
-            region = swept.swept_region(p.body.outline, m.poses_at)
+            region = _swept(swept, p, enc, swept_rtol)
             overlap = _overlap(swept, region, sc.obstacles, bounds)
         a, b = p.body.a, p.body.b
         (plen, _, _), (olen, _, _) = converged_lengths(

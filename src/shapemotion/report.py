@@ -75,6 +75,8 @@ def mover_to_dict(m) -> dict:
         },
         "swept_area": json_float(m.swept.area) if m.swept is not None else None,
         "swept_area_error_bound": json_float(m.swept.error_bound) if m.swept is not None else None,
+        "swept_area_bounds": (None if m.swept is None or m.swept.area_bounds is None
+                              else [json_float(v) for v in m.swept.area_bounds]),
         "swept_overlap_area": json_float(m.swept_overlap_area),
         "clearance": {"min": json_float(clr.min), "s": json_float(clr.s), "with": clr.with_},
         "path_length": json_float(m.path_length),
@@ -187,6 +189,12 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
             "—"
             if m["swept_area"] is None
             else f"{fmt_number(m['swept_area'], 8)} ± {fmt_number(m['swept_area_error_bound'], 2)}",
+        ),
+        (
+            "swept area bounds (proven)",
+            "—"
+            if m["swept_area_bounds"] is None
+            else " to ".join(fmt_number(v, 8) for v in m["swept_area_bounds"]),
         ),
         ("swept overlap area", fmt_number(m["swept_overlap_area"])),
         ("path length", fmt_number(m["path_length"], 8)),

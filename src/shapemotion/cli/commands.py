@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 import numpy as np
@@ -117,7 +118,9 @@ def cmd_run(args) -> int:
         raise UsageError("--gif/--png: need --out DIR to write into")
     refuse_unused_render_options(args)
     render_options(args)
-    result = run_scenario(sc, overrides_from(args))
+    if not (math.isfinite(args.swept_rtol) and args.swept_rtol > 0):
+        raise UsageError(f"--swept-rtol: must be a positive number, got {args.swept_rtol:g}")
+    result = run_scenario(sc, overrides_from(args), swept_rtol=args.swept_rtol)
     rep = report.run_to_dict(result)
     files = {}
     if out is not None:

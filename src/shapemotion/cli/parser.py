@@ -109,6 +109,9 @@ def _run(sub) -> None:
                         "text without --out, nothing with it)")
     p.add_argument("--gif", action="store_true", help="also write DIR/animation.gif")
     p.add_argument("--png", action="store_true", help="also write DIR/figure.png")
+    p.add_argument("--swept-rtol", type=float, default=1e-3, metavar="R",
+                   help="relative width (upper - lower)/lower of the proven bracket on each "
+                        "swept area (default 1e-3)")
     _add_render_options(p)
     p.set_defaults(func=cmd_run)
 

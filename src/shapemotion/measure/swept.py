@@ -213,6 +213,14 @@ def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
 def _bracketed(region: SweptRegion, body, s, poses, poses_at, bracket, rtol) -> SweptRegion:
     """``region`` with proven ``area_bounds``, refined from its own grid until within rtol."""
     r_max = float(np.max(np.hypot(body[:, 0], body[:, 1])))
+    # The chord-deviation bound needs a velocity without jumps inside each step: the
+    # motion's breaks (B-spline knots, keyframe joins) become grid points.
+    breaks = np.asarray(getattr(bracket, "breaks", ()), dtype=np.float64)
+    extra = np.setdiff1d(breaks[(breaks > 0.0) & (breaks < 1.0)], s)
+    if extra.size:
+        s = np.concatenate([s, extra])
+        order = np.argsort(s, kind="stable")
+        s, poses = s[order], np.concatenate([poses, _call(poses_at, extra)])[order]
     lower, upper, _ = refine_bracket(body, s, poses, lambda q: _call(poses_at, q), bracket,
                                      r_max, rtol, MAX_SAMPLES)
     return dataclasses.replace(region, area_bounds=(lower, upper))
