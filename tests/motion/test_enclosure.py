@@ -311,7 +311,7 @@ def _decimal_cos_sin(x: float):
 
 
 def test_numpy_trig_meets_the_assumed_accuracy():
-    # Assumption 2 of docs/proofs.md, checked on this platform against a
+    # Assumption 2 of docs/math.md ("Outward rounding"), checked on this platform against a
     # 60-digit decimal evaluation: random arguments up to 2^20, and arguments
     # next to multiples of π/2 where the reduction is hardest.
     from decimal import Decimal

@@ -4,7 +4,7 @@ The chord region C (:mod:`shapemotion.measure.region`) is what the body sweeps
 when every vertex runs along its chord between samples. A proven bound δ_k on
 how far any body point strays from its chord over step k (from the motion's
 second derivative, :mod:`shapemotion.motion.enclosure`) turns C into a bracket
-on the true swept region T (docs/proofs.md, "The swept-area bracket"):
+on the true swept region T (docs/math.md, "The swept-area bracket"):
 
 - *upper*: every point of T is within δ = max δ_k of C, so
   ``A <= area(C ⊕ δ) <= area(C) + δ·perimeter(C) + (π/2)·δ²·vertices(C)``;
@@ -66,7 +66,7 @@ def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
 
 
 def _losses(W: np.ndarray, delta: np.ndarray) -> float:
-    """What the lower bound takes off area(C), summed over the pieces (docs/proofs.md).
+    """What the lower bound takes off area(C), summed over the pieces (docs/math.md).
 
     Piece (k, j) is edge j's sweep over step k, the image of the unit square
     under the bilinear map P(t, u) whose Jacobian J is bilinear with the corner

@@ -67,7 +67,7 @@ class SweptRegion:
         Number of ``s`` values (poses) finally used.
     area_bounds : tuple of float or None
         ``(lower, upper)``, proven bounds on the area swept by the continuous
-        motion (docs/proofs.md), when :func:`swept_region` was given a
+        motion (docs/math.md, "The swept-area bracket"), when :func:`swept_region` was given a
         ``bracket``; None otherwise.
     """
 

@@ -7,7 +7,8 @@ with, for every s in [a, b],
     |d'(s)| <= D1,   |θ'(s)| <= T1,   |d''(s)| <= D2,   |θ''(s)| <= T2,
 
 where d is the centroid position, θ the angle and ' is d/ds. They are theorems,
-not estimates (docs/proofs.md): the recursion of Eqs. (25), (27)–(31) is run
+not estimates (docs/math.md, "Guarantees between samples"): the recursion of
+Eqs. (25), (27)–(31) is run
 on *jets* (value, first and second derivative in s) whose entries are
 *intervals* rounded outward after every operation, so that each computed
 interval contains the exact quantity for every s of the step. Two uses:
@@ -22,7 +23,7 @@ Why our own interval code: python-flint's arb balls are rigorous but scalar,
 mpmath's ``iv`` is scalar too; both would cost seconds for thousands of steps.
 This is a few vectorised numpy operations per interval operation.
 
-Floating-point assumptions (docs/proofs.md): IEEE 754 binary64 with
+Floating-point assumptions (docs/math.md, "Outward rounding"): IEEE 754 binary64 with
 round-to-nearest, so +, −, ×, ÷ and sqrt are correctly rounded and a small
 outward move of each result (see ``_pad``) contains the exact result; ``np.cos`` and ``np.sin``
 are within :data:`TRIG_ERROR` of the true value for ``|x| <= 2**20`` (wider
@@ -74,7 +75,7 @@ _TRIG_RANGE = 2.0**20
 # round to nearest), |x − r| <= 2^-53·|r| + 2^-1075 (the second term for
 # results in the subnormal range). Moving r away by t = |r|·2^-51 + 2^-1021,
 # itself computed in floating point, overshoots that with room for the
-# rounding of t and of r ∓ t (docs/proofs.md, "Outward rounding"); it costs
+# rounding of t and of r ∓ t (docs/math.md, "Outward rounding"); it costs
 # half of np.nextafter, the obvious way, which is slow in numpy.
 _REL = 2.0**-51
 _ABS = 2.0**-1021
@@ -391,7 +392,8 @@ class DerivativeBounds:
         """``(b − a)²/8 · (D2 + r_max·(T2 + T1²))``: how far such a point strays from its chord.
 
         For p(s) = d(s) + R(θ(s))·u with |u| <= r_max, |p''| <= |d''| + r_max·(|θ''| + θ'²),
-        and a C² curve stays within (b − a)²/8 · sup|p''| of its chord (docs/proofs.md).
+        and a C² curve stays within (b − a)²/8 · sup|p''| of its chord (docs/math.md,
+        "From the derivative bounds to motion bounds").
         """
         h = _up(self.b - self.a)
         return _up(_up(_up(h * h) * 0.125) * self.curvature(r_max))

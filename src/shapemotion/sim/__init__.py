@@ -1,14 +1,18 @@
-"""Playback in pymunk: collision detection with a guarantee, and a physics pass for props.
+"""Playback in pymunk: collision detection between samples, and a physics pass for props.
 
 Movers are **kinematic** bodies made of their convex pieces; obstacles are static
 shapes; props are dynamic bodies that the movers push. Every mover moves on the
 common parameter ``s ∈ [0, 1]`` (simulated time is ``s × duration``).
 
-Detection (:func:`detect_contacts`) never misses a contact deeper than the
-tolerance, whatever the sample count:
+Detection (:func:`detect_contacts`) misses no contact deeper than the tolerance,
+whatever the sample count, *proven* for tracks that carry a ``speed_bound`` (the
+pipeline's movers) under the assumptions of docs/math.md ("Guarantees between
+samples": IEEE 754 doubles, the libm's cos/sin accuracy, pymunk's query distances up
+to its nudges); for a track without one it rests on an estimate:
 
 * Between two parameters ``a < b`` every point of a body travels at most ``δ``
-  (:func:`path_bound`, in :mod:`.bound`). A signed distance ``d`` to anything
+  (:mod:`.bound`: proven from the track's ``speed_bound``, else the chord-sum
+  estimate :func:`path_bound`). A signed distance ``d`` to anything
   else then changes by at most ``δ`` (by ``δ_i + δ_j`` between two movers), so
   on ``[a, b]`` it stays above ``(d(a) + d(b) − δ) / 2``.
 * One ``Space.shape_query`` per sample and convex piece, with the pieces grown by

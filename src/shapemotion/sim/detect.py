@@ -1,4 +1,8 @@
-"""Detection: every contact of every mover, never missing one deeper than the tolerance.
+"""Detection: every contact of every mover, missing none deeper than the tolerance.
+
+Proven when the tracks carry a ``speed_bound`` (docs/math.md, "Guarantees between
+samples", which lists the floating-point and pymunk assumptions); resting on the
+chord-sum estimate of :func:`~shapemotion.sim.bound.path_bound` otherwise.
 
 The first grid holds every mover's own evenly spaced samples on the common
 ``s``. One ``shape_query`` per sample and convex piece, with the pieces grown by
@@ -7,7 +11,7 @@ neighbouring steps clear when it finds nothing; whatever it does find comes
 with its exact distance. Then, per mover, :mod:`~shapemotion.sim.refine`
 bisects the steps that could hide a contact, :mod:`~shapemotion.sim.intervals`
 locates each contact interval and its deepest point, and
-:mod:`~shapemotion.sim.clearance` certifies the clearance.
+:mod:`~shapemotion.sim.clearance` bounds the clearance to the tolerance.
 """
 
 from __future__ import annotations
@@ -206,11 +210,11 @@ def _contacts_per_mover(det: Detector, tracks, searches, geometry) -> list[list[
 def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
     """The probe's best distance, or, for a mover in contact, its deepest contact.
 
-    Both searches are certified to the tolerance; the deepest contact's depth is
-    exact at its parameter, while the probe's values carry pymunk's nudges
+    Both searches are exact to the tolerance (on the bound's premises); the deepest
+    contact's depth is exact at its parameter, while the probe's values carry pymunk's nudges
     (``NUDGE``, symmetric-overlap nudges). So ``clearance.min == −max_depth``
     whenever the mover collides, unless the probe saw an overlap deeper by more
-    than the tolerance (which the guarantee rules out).
+    than the tolerance (which the motion bound rules out).
     """
     best = ms.probe.best
     if not (ms.has_others and math.isfinite(best[0])):
