@@ -86,3 +86,41 @@ def test_bracket_needs_a_callable_and_a_positive_rtol():
     with pytest.raises(ValueError, match="bracket_rtol"):
         swept_region(rect(1, 1), enc.poses_at, bracket=enc, bracket_rtol=0.0)
     assert swept_region(rect(1, 1), enc.poses_at).area_bounds is None
+
+
+@pytest.mark.parametrize(("kind", "frame", "extra"), [
+    ("bspline", "start", {"degree": 2, "weights": [1, 2, 1, 0.5, 1]}),
+    ("bspline", "pair", {"degree": 3}),
+    ("through", "world", {}),
+    ("through", "pair", {}),
+])
+def test_other_kinds_bracket_a_fine_reference(kind, frame, extra):
+    # e = 0.3: a B-spline's velocity jumps at its knots, which the bracket must
+    # not straddle. The reference is the chord area on 16,385 samples.
+    from shapemotion.motion.kind_enclosure import motion_enclosure
+
+    ctrl = [[0, 0, 0], [3, 2, 0.5], [6, 1, 1.5], [9, 3, 1.0], [12, 0, 2.0]]
+    enc = motion_enclosure(kind, ctrl, e=0.3, frame=frame, **extra)
+    region = swept_region(PLANK, enc.poses_at, bracket=enc)
+    lower, upper = region.area_bounds
+    reference = swept_region(PLANK, enc.poses_at, samples=16385).area
+    assert lower <= reference <= upper
+    assert lower <= region.area <= upper
+    assert upper - lower <= 1e-3 * lower
+
+
+def test_the_report_carries_the_bracket_around_the_swept_area(report_validator):
+    import shapemotion as sm
+    from conftest import SCENARIOS
+    from shapemotion import report
+    from shapemotion.errors import InputError
+
+    sc = sm.load_scenario(SCENARIOS / "paper-two-poses.toml")
+    rep = report.run_to_dict(sm.run_scenario(sc, swept_rtol=1e-2))
+    report_validator.validate(rep)
+    for m in rep["movers"]:
+        lower, upper = m["swept_area_bounds"]
+        assert lower <= m["swept_area"] <= upper
+        assert upper - lower <= 1e-2 * lower
+    with pytest.raises(InputError, match="swept_rtol"):
+        sm.run_scenario(sc, swept_rtol=0.0)
