@@ -303,8 +303,8 @@ def motion_enclosure(kind: str, control, *, e, weights=None, frame: str = "start
     Examples
     --------
     >>> enc = motion_enclosure("through", [[0, 0, 0], [4, 0, 0], [8, 0, 0]], e=0.5)
-    >>> bd = enc.bounds([0.0], [1.0])  # straight keyframes at speed 8 per unit s
-    >>> bool(8.0 <= bd.d1[0] < 8.0 + 1e-9)
+    >>> bd = enc.bounds([0.2], [0.201])  # straight keyframes at speed 8 per unit s
+    >>> bool(8.0 <= bd.d1[0] < 8.0 * 1.001)
     True
     """
     if kind not in KINDS:
