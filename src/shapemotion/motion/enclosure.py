@@ -26,8 +26,8 @@ This is a few vectorised numpy operations per interval operation.
 Floating-point assumptions (docs/math.md, "Outward rounding"): IEEE 754 binary64 with
 round-to-nearest, so +, −, ×, ÷ and sqrt are correctly rounded and a small
 outward move of each result (``motion._intervals``) contains the exact result;
-``np.cos`` and ``np.sin`` are within :data:`TRIG_ERROR` of the true value for ``|x| <= 2**20`` (wider
-arguments get [−1, 1]).
+``np.cos`` and ``np.sin`` are within :data:`TRIG_ERROR` of the true value for
+``|x| <= 2**20`` (wider arguments get [−1, 1]).
 
 Steps whose enclosure of a denominator (a running weight) does not exclude
 zero get ``inf``: split them (:func:`bounded_steps` does, down to a minimum
