@@ -188,7 +188,8 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
             "swept area",
             "—"
             if m["swept_area"] is None
-            else f"{fmt_number(m['swept_area'], 8)} ± {fmt_number(m['swept_area_error_bound'], 2)}",
+            else f"{fmt_number(m['swept_area'], 8)} ± {fmt_number(m['swept_area_error_bound'], 2)}"
+            " (estimate)",
         ),
         (
             "swept area bounds (proven)",
