@@ -7,7 +7,8 @@ with, for every s in [a, b],
     |d'(s)| <= D1,   |θ'(s)| <= T1,   |d''(s)| <= D2,   |θ''(s)| <= T2,
 
 where d is the centroid position, θ the angle and ' is d/ds. They are theorems,
-not estimates (docs/proofs.md): the recursion of Eqs. (25), (27)–(31) is run
+not estimates (docs/math.md, "Guarantees between samples"): the recursion of
+Eqs. (25), (27)–(31) is run
 on *jets* (value, first and second derivative in s) whose entries are
 *intervals* rounded outward after every operation, so that each computed
 interval contains the exact quantity for every s of the step. Two uses:
@@ -22,11 +23,11 @@ Why our own interval code: python-flint's arb balls are rigorous but scalar,
 mpmath's ``iv`` is scalar too; both would cost seconds for thousands of steps.
 This is a few vectorised numpy operations per interval operation.
 
-Floating-point assumptions (docs/proofs.md): IEEE 754 binary64 with
+Floating-point assumptions (docs/math.md, "Outward rounding"): IEEE 754 binary64 with
 round-to-nearest, so +, −, ×, ÷ and sqrt are correctly rounded and a small
-outward move of each result (see ``_pad``) contains the exact result; ``np.cos`` and ``np.sin``
-are within :data:`TRIG_ERROR` of the true value for ``|x| <= 2**20`` (wider
-arguments get [−1, 1]).
+outward move of each result (``motion._intervals``) contains the exact result;
+``np.cos`` and ``np.sin`` are within :data:`TRIG_ERROR` of the true value for
+``|x| <= 2**20`` (wider arguments get [−1, 1]).
 
 Steps whose enclosure of a denominator (a running weight) does not exclude
 zero get ``inf``: split them (:func:`bounded_steps` does, down to a minimum
@@ -44,6 +45,7 @@ from shapemotion.errors import DenominatorError, InputError
 # The same argument checks as casteljau's, so that both speak with one voice.
 from shapemotion.motion._checks import check_control, check_frame, check_weights
 from shapemotion.motion._engine import W_MIN_REL
+from shapemotion.motion._intervals import TRIG_ERROR, Iv, _down, _up, iv_cos, iv_sin
 from shapemotion.motion.casteljau import casteljau
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
@@ -56,141 +58,12 @@ __all__ = [
     "Jet",
     "blend",
     "bounded_steps",
+    "interpolants",
+    "iv_cos",
+    "iv_sin",
+    "magnitudes",
     "step_travel",
 ]
-
-#: Assumed bound on ``|np.cos(x) − cos(x)|`` and ``|np.sin(x) − sin(x)|`` for
-#: ``|x| <= 2**20``: 8 units in the last place of 1. Correctly rounded libms
-#: are within 0.5 ulp of the result, glibc's within 1 ulp, numpy's own SIMD
-#: kernels within 4 ulp; all of these are below 4·2^-52 in absolute terms
-#: for results in [−1, 1], so this has a margin of 2.
-TRIG_ERROR = 2.0**-49
-_TRIG_RANGE = 2.0**20
-
-
-# Outward rounding. For a correctly rounded result r of an exact x (IEEE 754,
-# round to nearest), |x − r| <= 2^-53·|r| + 2^-1075 (the second term for
-# results in the subnormal range). Moving r away by t = |r|·2^-51 + 2^-1021,
-# itself computed in floating point, overshoots that with room for the
-# rounding of t and of r ∓ t (docs/proofs.md, "Outward rounding"); it costs
-# half of np.nextafter, the obvious way, which is slow in numpy.
-_REL = 2.0**-51
-_ABS = 2.0**-1021
-
-
-def _pad(x):
-    t = np.abs(x)
-    t *= _REL
-    t += _ABS
-    return t
-
-
-def _down(x):
-    return x - _pad(x)
-
-
-def _up(x):
-    return x + _pad(x)
-
-
-# --------------------------------------------------------------------------- intervals
-
-
-class Iv:
-    """Intervals ``[lo, hi]``, elementwise over arrays, rounded outward.
-
-    Every operation moves the ends of its rounded result outward by
-    ``|r|·2^-51 + 2^-1021`` (more than the rounding error of a correctly rounded
-    IEEE 754 operation), so the exact result of the operation on any points of
-    the operands lies inside. NaN marks an interval that is
-    not known (an operation outside its domain); it propagates.
-    """
-
-    __slots__ = ("hi", "lo")
-
-    def __init__(self, lo, hi=None):
-        self.lo = np.asarray(lo, dtype=np.float64)
-        self.hi = self.lo if hi is None else np.asarray(hi, dtype=np.float64)
-
-    def __add__(self, o):
-        return Iv(_down(self.lo + o.lo), _up(self.hi + o.hi))
-
-    def __sub__(self, o):
-        return Iv(_down(self.lo - o.hi), _up(self.hi - o.lo))
-
-    def __neg__(self):
-        return Iv(-self.hi, -self.lo)  # exact
-
-    def __mul__(self, o):
-        p = (self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi)
-        lo = np.minimum(np.minimum(p[0], p[1]), np.minimum(p[2], p[3]))
-        hi = np.maximum(np.maximum(p[0], p[1]), np.maximum(p[2], p[3]))
-        return Iv(_down(lo), _up(hi))
-
-    def __getitem__(self, k):
-        return Iv(self.lo[k], self.hi[k])
-
-    def sqr(self) -> Iv:
-        """``{x² : x in self}``: tighter than ``self * self`` when it holds 0."""
-        a, b = self.lo * self.lo, self.hi * self.hi
-        lo = np.where((self.lo <= 0) & (self.hi >= 0), 0.0, _down(np.minimum(a, b)))
-        return Iv(lo, _up(np.maximum(a, b)))
-
-    def recip(self) -> Iv:
-        """``1/x``; NaN where the interval holds 0 (a denominator not excluded)."""
-        bad = (self.lo <= 0) & (self.hi >= 0)
-        with np.errstate(divide="ignore"):
-            lo, hi = _down(1.0 / self.hi), _up(1.0 / self.lo)
-        return Iv(np.where(bad, np.nan, lo), np.where(bad, np.nan, hi))
-
-    def sqrt(self) -> Iv:
-        """``sqrt(x)``; NaN where the interval reaches below 0."""
-        with np.errstate(invalid="ignore"):
-            lo, hi = np.maximum(_down(np.sqrt(self.lo)), 0.0), _up(np.sqrt(self.hi))
-        return Iv(lo, hi)
-
-    def meet(self, lo, hi) -> Iv:
-        """Intersection with a range ``[lo, hi]`` known to hold the exact value."""
-        return Iv(np.maximum(self.lo, lo), np.minimum(self.hi, hi))
-
-    def mag(self) -> np.ndarray:
-        """``max |x|`` over the interval (NaN stays NaN)."""
-        return np.maximum(np.abs(self.lo), np.abs(self.hi))
-
-
-def _trig(x: Iv, shift: float) -> Iv:
-    """``cos(x − shift·π)`` over the interval: extremes where ``x/π − shift`` is an integer."""
-    lo, hi = x.lo, x.hi
-    f = np.cos if shift == 0 else np.sin
-    f_lo, f_hi = f(lo), f(hi)
-    out_lo = _down(np.minimum(f_lo, f_hi) - TRIG_ERROR)
-    out_hi = _up(np.maximum(f_lo, f_hi) + TRIG_ERROR)
-    # Integers k in [lo/π − shift, hi/π − shift]: even k is a maximum (+1), odd a
-    # minimum (−1). The margin 1e-9 absorbs the rounding of the division (and
-    # of np.pi) for |x| <= 2^20; including an extremum that is not there only
-    # widens the result.
-    a = lo / np.pi - shift - 1e-9
-    b = hi / np.pi - shift + 1e-9
-    k0 = np.ceil(a)
-    has = k0 <= b
-    both = k0 + 1 <= b
-    even = np.mod(k0, 2) == 0
-    wide = ~((np.abs(lo) <= _TRIG_RANGE) & (np.abs(hi) <= _TRIG_RANGE))
-    out_hi = np.where(wide | both | (has & even), 1.0, out_hi)
-    out_lo = np.where(wide | both | (has & ~even), -1.0, out_lo)
-    bad = np.isnan(lo) | np.isnan(hi)
-    out_lo, out_hi = np.maximum(out_lo, -1.0), np.minimum(out_hi, 1.0)
-    return Iv(np.where(bad, np.nan, out_lo), np.where(bad, np.nan, out_hi))
-
-
-def iv_cos(x: Iv) -> Iv:
-    """Enclosure of ``cos`` over ``x`` (assumes :data:`TRIG_ERROR`)."""
-    return _trig(x, 0.0)
-
-
-def iv_sin(x: Iv) -> Iv:
-    """Enclosure of ``sin`` over ``x``: ``sin x = cos(x − π/2)``, extremes at π/2 + kπ."""
-    return _trig(x, 0.5)
 
 
 # --------------------------------------------------------------------------- jets
@@ -275,6 +148,14 @@ class Jet:
         d2 = _sub(None, _add(_mul(c, _sqr(self.d1)), _mul(s, self.d2)))
         return Jet(c, _sub(None, _mul(s, self.d1)), d2)
 
+    def sin(self) -> Jet:
+        # sin(u)' = cos(u)·u', sin(u)'' = −sin(u)·u'² + cos(u)·u''
+        si = iv_sin(self.v)
+        if self.d1 is None and self.d2 is None:
+            return Jet(si)
+        c = iv_cos(self.v)
+        return Jet(si, _mul(c, self.d1), _sub(_mul(c, self.d2), _mul(si, _sqr(self.d1))))
+
     def meet(self, lo, hi) -> Jet:
         """Restrict the value to a range known to hold it (derivatives unchanged)."""
         return Jet(self.v.meet(lo, hi), self.d1, self.d2)
@@ -321,10 +202,21 @@ def blend(p: HomPoses, s: Jet, e2: Iv, q: Iv) -> HomPoses:
     ``q`` encloses 1 − e².
     """
     theta = p.theta()
+    fx, fy = interpolants(s, theta[1:] - theta[:-1], e2, q)
+
+    def mix(h: Jet, f: Jet) -> Jet:
+        return h[:-1] + (h[1:] - h[:-1]) * f
+
+    return HomPoses(mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy),
+                    mix(p.ht, s), mix(p.wt, s))
+
+
+def interpolants(s: Jet, theta12: Jet, e2: Iv, q: Iv) -> tuple[Jet, Jet]:
+    """Jets of ``f_x(s)``, ``f_y(s)`` of Eq. (25) for the turns ``theta12``, in intervals."""
     c_half = Jet.const(0.5 * q.lo, 0.5 * q.hi)  # halving is exact
     one = Jet.const(1.0)
     # c = (1 − e²)·(1 − cos θ12)/2 lies in [0, 1 − e²]
-    c = (c_half * (one - (theta[1:] - theta[:-1]).cos())).meet(0.0, q.hi)
+    c = (c_half * (one - theta12.cos())).meet(0.0, q.hi)
     e2j = Jet.const(e2.lo, e2.hi)
     sc = s * s * c
     # f_x = s·sqrt((e² + s²c)/(e² + c)); the ratio is in (0, 1], so f_x in [0, 1]
@@ -333,12 +225,7 @@ def blend(p: HomPoses, s: Jet, e2: Iv, q: Iv) -> HomPoses:
     # f_y = s·sqrt((1 − s²c)/(1 − c)); the ratio is >= 1, so f_y >= s >= 0
     ry = ((one - sc) * (one - c).recip()).meet(1.0, np.inf)
     fy = (s * ry.sqrt()).meet(0.0, np.inf)
-
-    def mix(h: Jet, f: Jet) -> Jet:
-        return h[:-1] + (h[1:] - h[:-1]) * f
-
-    return HomPoses(mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy),
-                    mix(p.ht, s), mix(p.wt, s))
+    return fx, fy
 
 
 # --------------------------------------------------------------------------- the motion
@@ -375,7 +262,8 @@ class DerivativeBounds:
         """``(b − a)²/8 · (D2 + r_max·(T2 + T1²))``: how far such a point strays from its chord.
 
         For p(s) = d(s) + R(θ(s))·u with |u| <= r_max, |p''| <= |d''| + r_max·(|θ''| + θ'²),
-        and a C² curve stays within (b − a)²/8 · sup|p''| of its chord (docs/proofs.md).
+        and a C² curve stays within (b − a)²/8 · sup|p''| of its chord (docs/math.md,
+        "From the derivative bounds to motion bounds").
         """
         h = _up(self.b - self.a)
         return _up(_up(_up(h * h) * 0.125) * self.curvature(r_max))
@@ -484,20 +372,7 @@ class CasteljauEnclosure:
         xm, ym, tm, *_ = self._run(parameter(mid, mid)) if mean_value else (x, y, t)
         off = Iv(_down(a - mid), _up(b - mid))
 
-        shape = a.shape
-
-        def first(f: Jet, fm: Jet) -> np.ndarray:
-            direct = f.deriv(1, shape).mag()
-            if not mean_value:
-                return direct
-            return np.minimum(direct, (fm.deriv(1, shape) + f.deriv(2, shape) * off).mag())
-
-        d1 = _norm_up(first(x, xm), first(y, ym))
-        t1 = first(t, tm)
-        d2 = _norm_up(x.deriv(2, shape).mag(), y.deriv(2, shape).mag())
-        t2 = t.deriv(2, shape).mag()
-        bad = ~(low > 0)
-        out = [np.where(bad | ~np.isfinite(v), np.inf, v) for v in (d1, t1, d2, t2)]
+        out = magnitudes((x, y, t), (xm, ym, tm) if mean_value else None, off, low)
         return DerivativeBounds(a, b, *out, weight_low=low, level=level, pair=pair)
 
     def speed_bound(self, a, b, r_max: float) -> np.ndarray:
@@ -511,6 +386,31 @@ class CasteljauEnclosure:
     def deviation_bound(self, a, b, r_max: float) -> np.ndarray:
         """How far such a point strays from its chord over each step (see DerivativeBounds)."""
         return self.bounds(a, b).deviation(r_max)
+
+
+def magnitudes(jets, mid_jets, off: Iv, low: np.ndarray) -> list[np.ndarray]:
+    """``[D1, T1, D2, T2]`` from the jets of x, y, θ over steps (``inf`` where not proven).
+
+    With ``mid_jets`` (the jets at each step's midpoint m) the first derivatives use
+    the tighter of the direct enclosure and the mean-value form
+    ``f'(m) + f''([a, b])·([a, b] − m)``, ``off`` enclosing ``[a, b] − m``.
+    """
+    shape = low.shape
+
+    def first(k: int) -> np.ndarray:
+        f = jets[k]
+        direct = f.deriv(1, shape).mag()
+        if mid_jets is None:
+            return direct
+        mv = mid_jets[k].deriv(1, shape) + f.deriv(2, shape) * off
+        return np.minimum(direct, mv.mag())
+
+    x, y, t = jets
+    d1 = _norm_up(first(0), first(1))
+    d2 = _norm_up(x.deriv(2, shape).mag(), y.deriv(2, shape).mag())
+    bad = ~(low > 0)
+    return [np.where(bad | ~np.isfinite(v), np.inf, v)
+            for v in (d1, first(2), d2, t.deriv(2, shape).mag())]
 
 
 def _steps(a, b):

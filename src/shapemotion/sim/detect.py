@@ -1,4 +1,8 @@
-"""Detection: every contact of every mover, never missing one deeper than the tolerance.
+"""Detection: every contact of every mover, missing none deeper than the tolerance.
+
+Proven when the tracks carry a ``speed_bound`` (docs/math.md, "Guarantees between
+samples", which lists the floating-point and pymunk assumptions); resting on the
+chord-sum estimate of :func:`~shapemotion.sim.bound.path_bound` otherwise.
 
 The first grid holds every mover's own evenly spaced samples on the common
 ``s``. One ``shape_query`` per sample and convex piece, with the pieces grown by
@@ -7,7 +11,7 @@ neighbouring steps clear when it finds nothing; whatever it does find comes
 with its exact distance. Then, per mover, :mod:`~shapemotion.sim.refine`
 bisects the steps that could hide a contact, :mod:`~shapemotion.sim.intervals`
 locates each contact interval and its deepest point, and
-:mod:`~shapemotion.sim.clearance` certifies the clearance.
+:mod:`~shapemotion.sim.clearance` bounds the clearance to the tolerance.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from shapemotion import model
-from shapemotion.sim.bound import path_bound
+from shapemotion.sim.bound import TravelBound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.clearance import search_clearance
 from shapemotion.sim.contact import ContactGeometry, deepest_pair, placed, shape_core
@@ -49,6 +53,7 @@ class Detector:
         self.space = scene.space
         self.static_bb = scene.static_bb
         self.r_cap = math.inf  # set by run(): no radius beyond it can find more
+        self.travel: list[TravelBound] = []  # set by run(): per track, on the first grid
 
     def _scene_extent(self, poses: list) -> float:
         """A radius beyond which nothing else can be: twice the scene's diagonal."""
@@ -98,8 +103,9 @@ class Detector:
         s = np.unique(np.concatenate([np.linspace(0.0, 1.0, int(t.samples))
                                       for t in self.tracks]))
         poses = [track_poses(t, s) for t in self.tracks]
-        bounds = np.stack([path_bound(t, s[:-1], s[1:], r)
-                           for t, r in zip(self.tracks, self.r_max, strict=True)])
+        # one pass of the motion bound over the first grid; sub-steps reuse it
+        self.travel = [TravelBound(t, s, r) for t, r in zip(self.tracks, self.r_max, strict=True)]
+        bounds = np.stack([tb.steps for tb in self.travel])
         self.r_cap = self._scene_extent(poses)
         searches = [MoverSearch(self, i) for i in range(self.n_mov)]
         active = [i for i, ms in enumerate(searches) if ms.has_others]
@@ -204,11 +210,11 @@ def _contacts_per_mover(det: Detector, tracks, searches, geometry) -> list[list[
 def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
     """The probe's best distance, or, for a mover in contact, its deepest contact.
 
-    Both searches are certified to the tolerance; the deepest contact's depth is
-    exact at its parameter, while the probe's values carry pymunk's nudges
+    Both searches are exact to the tolerance (on the bound's premises); the deepest
+    contact's depth is exact at its parameter, while the probe's values carry pymunk's nudges
     (``NUDGE``, symmetric-overlap nudges). So ``clearance.min == −max_depth``
     whenever the mover collides, unless the probe saw an overlap deeper by more
-    than the tolerance (which the guarantee rules out).
+    than the tolerance (which the motion bound rules out).
     """
     best = ms.probe.best
     if not (ms.has_others and math.isfinite(best[0])):
