@@ -18,6 +18,7 @@ __all__ = [
     "FRAMES",
     "LIMITS",
     "MIN_TOLERANCE",
+    "MOTIONS",
     "OBJECTIVES",
     "OBSTACLE_TYPES",
     "PROP_TYPES",
@@ -38,7 +39,10 @@ __all__ = [
     "VaryPose",
 ]
 
-FRAMES = ("start", "world")
+FRAMES = ("start", "world", "pair")
+#: Motion kinds of a mover (``Mover.motion``): the Bézier-like motion of Eqs. (26-31),
+#: a shape-dependent B-spline motion, or a C¹ motion through keyframes (docs/math.md).
+MOTIONS = ("bezier", "bspline", "through")
 
 #: Scenario-file names of the shape types, per role (the model class in parentheses):
 #: box (Box), polygon (PolygonShape), ellipse (Ellipse), circle (Circle), segment (Segment).
@@ -162,6 +166,12 @@ class Mover:
 
     ``poses`` are control poses of the body's **own** frame (the frame its
     vertices are written in), ``(x, y, theta)`` with theta in radians.
+
+    ``motion`` is one of :data:`MOTIONS`: ``"bezier"`` (one Bézier-like motion of
+    degree ``len(poses) - 1``), ``"bspline"`` (``poses`` are B-spline control poses;
+    ``degree`` None means 3, ``knots`` None means clamped uniform) or ``"through"``
+    (``poses`` are keyframes the body passes through; its weights are all 1).
+    ``degree`` and ``knots`` are used by ``"bspline"`` only.
     """
 
     name: str
@@ -171,13 +181,23 @@ class Mover:
     e: float | None = None
     frame: str = DEFAULTS["frame"]
     samples: int = DEFAULTS["samples"]
+    motion: str = "bezier"
+    degree: int | None = None
+    knots: tuple[float, ...] | None = None
 
     @property
     def poses_array(self) -> np.ndarray:
         return np.asarray(self.poses, dtype=np.float64)
 
     @property
-    def degree(self) -> int:
+    def motion_degree(self) -> int:
+        """The polynomial degree of the motion: ``len(poses) - 1`` for a Bézier motion,
+        the spline degree (default 3) for a B-spline, 3 (cubic segments) through keyframes.
+        """
+        if self.motion == "bspline":
+            return 3 if self.degree is None else int(self.degree)
+        if self.motion == "through":
+            return 3
         return len(self.poses) - 1
 
 

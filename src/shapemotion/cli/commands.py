@@ -89,8 +89,8 @@ def cmd_check(args) -> int:
             b = p.body
             e = f"{p.motion.e:.6g} ({p.motion.e_source})"
             print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
-                  f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion e {e}, "
-                  f"degree {m.degree}, frame {m.frame}, {m.samples} samples")
+                  f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion "
+                  f"{_kind_text(m)}, e {e}, frame {m.frame}, {m.samples} samples")
             ox, oy, oa = b.offset
             print(f"    principal frame in the body frame: centroid "
                   f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "
@@ -102,6 +102,18 @@ def cmd_check(args) -> int:
         for p in sc.props:
             print(f"  prop {p.name}: {geometry.type_name(p.shape)}, mass {p.mass:g}")
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _kind_text(m) -> str:
+    """The motion kind as ``check`` prints it: ``bezier degree 2``,
+    ``bspline degree 3, knots clamped uniform``, ``through 5 keyframes``."""
+    if m.motion == "through":
+        return f"through {len(m.poses)} keyframes"
+    if m.motion == "bspline":
+        knots = ("clamped uniform" if m.knots is None
+                 else "[" + ", ".join(f"{k:g}" for k in m.knots) + "]")
+        return f"bspline degree {m.motion_degree}, knots {knots}"
+    return f"bezier degree {m.motion_degree}"
 
 
 def cmd_run(args) -> int:

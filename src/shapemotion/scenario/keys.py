@@ -22,6 +22,7 @@ from shapemotion.model import (
     DEFAULTS,
     FRAMES,
     LIMITS,
+    MOTIONS,
     OBJECTIVES,
     OBSTACLE_TYPES,
     PROP_TYPES,
@@ -123,6 +124,7 @@ POINT = {"$ref": "#/$defs/point"}
 RANGE = {"$ref": "#/$defs/range"}
 NAME = {"$ref": "#/$defs/name"}
 FRAME = {"enum": list(FRAMES)}
+MOTION_KINDS = MOTIONS
 POSITIVE = number(0, open_lo=True)
 NONNEG = number(0)
 E = number(0, 1, open_lo=True)
@@ -169,11 +171,23 @@ MOVER = (
         "e > 1 is rejected: the axes would be swapped",
         default_text="from the body's inertia ellipse"),
     Key("frame", FRAME, "string",
-        '`"start"` (Eq. 25 in the frame of the first control pose; invariant) or `"world"` '
-        "(literal)", default=DEFAULTS["frame"]),
+        '`"start"` (Eq. 25 in the frame of the first control pose; invariant), `"world"` '
+        '(literal) or `"pair"` (each blend in the frame of its own first pose; invariant)',
+        default=DEFAULTS["frame"]),
     Key("samples", integer(2, LIMITS["samples"]), "integer",
         f"evenly spaced values of s in [0, 1] for reports and frames, 2 to {LIMITS['samples']}",
         default=DEFAULTS["samples"]),
+    Key("motion", {"enum": list(MOTIONS)}, "string",
+        '`"bezier"` (one motion of degree = number of poses − 1), `"bspline"` (poses are '
+        'B-spline control poses; `degree`, `knots`) or `"through"` (poses are keyframes the '
+        "body passes through, C¹; no weights other than 1)", default="bezier"),
+    Key("degree", integer(1, LIMITS["control_poses"] - 1), "integer",
+        '`"bspline"` only: the spline degree p ≥ 1; needs at least p + 1 poses',
+        default_text='3 for `"bspline"`'),
+    Key("knots", array(number(0, 1), 4, LIMITS["control_poses"] * 2), "array of numbers",
+        '`"bspline"` only: number of poses + degree + 1 clamped knots: degree + 1 zeros, '
+        "non-decreasing interior values strictly inside (0, 1), each repeated at most degree "
+        "times, degree + 1 ones", default_text="clamped uniform"),
 )
 
 _SIZE = array(POSITIVE, 2, 2, description="[w, h], both > 0")
@@ -233,7 +247,8 @@ STUDY = (
     Key("weights", array(WEIGHTS, 1, STUDY_VALUES), "array of weight arrays",
         f"each with one weight > 0 per control pose; up to {STUDY_VALUES}",
         default_text="the mover's weights"),
-    Key("frame", FRAME, "string", '`"start"` or `"world"`; give `frame` or `frames`, not both',
+    Key("frame", FRAME, "string",
+        '`"start"`, `"world"` or `"pair"`; give `frame` or `frames`, not both',
         default_text="the mover's frame"),
     Key("frames", array(FRAME, 1, len(FRAMES), uniqueItems=True), "array of strings",
         "several frames, each once", default_text="the mover's frame"),

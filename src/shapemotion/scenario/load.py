@@ -38,6 +38,7 @@ from shapemotion.model import (
     Scenario,
     Segment,
 )
+from shapemotion.motion.bspline import check_knots
 from shapemotion.scenario import keys
 from shapemotion.scenario.fields import (
     Bad,
@@ -406,9 +407,45 @@ def _mover(value, path: str) -> Mover:
     if "samples" in t:
         samples = integer(t["samples"], f"{path}.samples", 2, LIMITS["samples"],
                           "the samples limit per mover")
-    mover = Mover(name, body, poses, weights, e, frame, samples)
+    kind, degree, knots = _motion_kind(t, path, n)
+    mover = Mover(name, body, poses, weights, e, frame, samples, kind, degree, knots)
     _check_motion(mover, path)
     return mover
+
+
+def _motion_kind(t: dict, path: str, n: int):
+    """``motion``, ``degree`` and ``knots`` of a mover with ``n`` poses, checked together."""
+    kind = Mover.__dataclass_fields__["motion"].default
+    if "motion" in t:
+        kind = choice(t["motion"], f"{path}.motion", keys.MOTION_KINDS, "motion")
+    for key in ("degree", "knots"):
+        if key in t and kind != "bspline":
+            raise Bad(f"{path}.{key}", f'only a "bspline" motion has {key}; this mover\'s '
+                                       f"motion is {kind!r}")
+    if kind == "through" and "weights" in t and any(float(w) != 1.0 for w in t["weights"]):
+        raise Bad(f"{path}.weights", 'motion "through" has no weights (its poses are '
+                                     "keyframes the body passes through); leave them out")
+    if kind != "bspline":
+        return kind, None, None
+    degree = None
+    if "degree" in t:
+        degree = integer(t["degree"], f"{path}.degree", 1, LIMITS["control_poses"] - 1)
+    p = 3 if degree is None else degree
+    if n < p + 1:
+        raise Bad(f"{path}.poses", f"a degree-{p} B-spline needs at least {p + 1} control "
+                                   f"poses, got {n}" + ("" if degree is not None else
+                                                        " (degree defaults to 3)"))
+    knots = None
+    if "knots" in t:
+        kpath = f"{path}.knots"
+        raw = array(t["knots"], kpath, item="knots")
+        values = tuple(num(v, f"{kpath}[{i}]") for i, v in enumerate(raw))
+        try:
+            check_knots(values, n, p, kpath)
+        except ValueError as exc:
+            raise _split(exc, kpath, kpath) from None
+        knots = values
+    return kind, degree, knots
 
 
 def _poses(value, ppath: str) -> tuple[tuple[float, float, float], ...]:
@@ -431,7 +468,8 @@ def _check_motion(mover: Mover, path: str) -> None:
         raise Bad(f"{path}.body", f"degenerate body: {exc}") from None
     problem = mover_problem(mover)
     if problem:
-        raise Bad(f"{path}.weights", problem)
+        # through has no weights: its keyframes (and their tangents) are what fails
+        raise Bad(f"{path}.{'poses' if mover.motion == 'through' else 'weights'}", problem)
 
 
 def _obstacle(value, path: str) -> Obstacle:

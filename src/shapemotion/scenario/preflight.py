@@ -1,6 +1,6 @@
 """The denominator preflight: can a motion be evaluated everywhere on [0, 1]?
 
-One check, used by the loader (every mover and every ``[study]`` grid point), by
+One check for every motion kind (Bézier, B-spline, through keyframes), used by the loader (every mover and every ``[study]`` grid point), by
 ``shapemotion check`` / ``motion`` and by the optimiser before a candidate is run.
 
 The rational denominators (running weights) of the weighted de Casteljau recursion
@@ -18,14 +18,37 @@ import numpy as np
 from shapemotion.errors import DenominatorError
 from shapemotion.geometry.shapes import body_frame
 from shapemotion.model import DEFAULTS, Mover
-from shapemotion.motion.casteljau import casteljau
+from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.poses import compose
 
-__all__ = ["motion_problem", "mover_problem", "principal_control"]
+__all__ = ["motion_problem", "motion_settings", "mover_problem", "principal_control"]
+
+
+def motion_settings(kind: str, weights, degree: int | None, knots) -> dict:
+    """The keyword arguments of :func:`~shapemotion.motion.motion_poses` for a motion kind.
+
+    ``"through"`` takes no weights: all-one weights (what a through mover carries in the
+    model) are passed as None, any other weights raise ValueError. ``degree`` None is 3.
+
+    >>> motion_settings("through", (1.0, 1.0), None, None)
+    {'weights': None}
+    >>> motion_settings("bspline", None, None, (0, 0, 0, 0, 1, 1, 1, 1))["degree"]
+    3
+    """
+    if kind == "through":
+        if weights is not None and any(float(w) != 1.0 for w in weights):
+            raise ValueError(f'motion "through" has no weights (its poses are keyframes); '
+                             f"leave them out or all 1, got {list(weights)}")
+        return {"weights": None}
+    if kind == "bspline":
+        return {"weights": weights, "degree": 3 if degree is None else int(degree),
+                "knots": None if knots is None else tuple(knots)}
+    return {"weights": weights}
 
 
 def motion_problem(control, *, e: float, weights=None, frame: str = DEFAULTS["frame"],
-                   samples: int = 0) -> str | None:
+                   samples: int = 0, kind: str = "bezier", degree: int | None = None,
+                   knots=None) -> str | None:
     """What goes wrong evaluating a motion anywhere on [0, 1], or None if nothing does.
 
     Parameters
@@ -38,10 +61,14 @@ def motion_problem(control, *, e: float, weights=None, frame: str = DEFAULTS["fr
     weights : sequence of float or None
         One per control pose; None means all 1.
     frame : str
-        ``"start"`` or ``"world"``.
+        ``"start"``, ``"world"`` or ``"pair"``.
     samples : int
         The mover's sample count; the check uses ``max(samples,
         DEFAULTS["denominator_samples"])`` evenly spaced s.
+    kind, degree, knots
+        The motion kind (``"bezier"``, ``"bspline"``, ``"through"``) and, for a
+        B-spline, its degree (None: 3) and knots (None: clamped uniform); see
+        :func:`motion_settings`.
 
     Returns
     -------
@@ -62,7 +89,8 @@ def motion_problem(control, *, e: float, weights=None, frame: str = DEFAULTS["fr
     s = np.linspace(0.0, 1.0, max(int(samples), DEFAULTS["denominator_samples"]))
     try:
         with np.errstate(all="ignore"):
-            out = casteljau(control, s, e=e, weights=weights, frame=frame)
+            out = motion_poses(kind, control, s, e=e, frame=frame,
+                               **motion_settings(kind, weights, degree, knots))
     except DenominatorError as exc:
         return exc.message
     except ValueError as exc:
@@ -101,4 +129,5 @@ def mover_problem(mover: Mover, *, e: float | None = None, weights=None,
     if e is None:
         e = e_body if mover.e is None else mover.e
     return motion_problem(control, e=e, weights=mover.weights if weights is None else weights,
-                          frame=mover.frame if frame is None else frame, samples=mover.samples)
+                          frame=mover.frame if frame is None else frame, samples=mover.samples,
+                          kind=mover.motion, degree=mover.degree, knots=mover.knots)

@@ -111,6 +111,9 @@ def study_table(value, movers) -> Study:
                 raise Bad(rp, f"expected {n} weights (mover {mover.name!r} has {n} control "
                                f"poses), got {len(row)}")
             rows.append(tuple(positive(v, f"{rp}[{k}]") for k, v in enumerate(row)))
+        if mover.motion == "through":
+            raise Bad("study.weights", f'mover {mover.name!r} has motion "through", which has '
+                                       f"no weights (its poses are keyframes)")
         weights = tuple(rows)
     if "frame" in t and "frames" in t:
         raise Bad("study.frames", "give either frame or frames, not both")
@@ -143,7 +146,8 @@ def _check_grid(mover: Mover, es, weights, frames) -> None:
         for j, w in enumerate(weights or (mover.weights,)):
             for f in frames or (mover.frame,):
                 problem = motion_problem(control, e=e, weights=w, frame=f,
-                                         samples=mover.samples)
+                                         samples=mover.samples, kind=mover.motion,
+                                         degree=mover.degree, knots=mover.knots)
                 if problem:
                     field = (f"study.weights[{j}]" if weights else
                              f"study.e[{k}]" if es else "study.frames")
@@ -193,6 +197,9 @@ def _vary(vary: dict, mover: Mover):
                 weights = DEFAULTS["weight_range"] if v else None
             else:
                 weights = num_range(v, kp, lo_min=0.0, open_lo=True, hi_max=LIMITS["abs_value"])
+            if weights is not None and mover.motion == "through":
+                raise Bad(kp, f'mover {mover.name!r} has motion "through", which has no '
+                              f"weights to vary (its poses are keyframes)")
         elif k == "e":
             e = num_range(v, kp, lo_min=0.0, open_lo=True, hi_max=1.0)
         elif m := VARY_POSE_RE.fullmatch(k):

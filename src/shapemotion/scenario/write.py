@@ -81,6 +81,15 @@ def _mover_dict(m) -> dict:
         d["e"] = float(m.e)
     d["frame"] = m.frame
     d["samples"] = int(m.samples)
+    # written only when not the default, so a Bézier mover's file is what it was
+    if m.motion != "bezier":
+        d["motion"] = m.motion
+        if m.motion == "through":
+            del d["weights"]  # all 1: through has no weights
+    if m.degree is not None:
+        d["degree"] = int(m.degree)
+    if m.knots is not None:
+        d["knots"] = _floats(m.knots)
     return d
 
 
