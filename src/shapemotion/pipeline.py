@@ -16,10 +16,13 @@ from shapemotion import geometry
 from shapemotion._version import __version__
 from shapemotion.errors import InputError, ScenarioError
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
-from shapemotion.motion.casteljau import DenominatorError, casteljau, check_weights, rational_bezier
+from shapemotion.motion.casteljau import DenominatorError, check_weights, rational_bezier
+from shapemotion.motion.bspline import check_knots
+from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import compose, inverse
+from shapemotion.scenario.preflight import motion_settings
 
 if TYPE_CHECKING:  # the records' types; the modules load when a run needs them
     from shapemotion.measure import SweptRegion
@@ -29,9 +32,11 @@ __all__ = [
     "BodyInfo",
     "MotionSpec",
     "MoverResult",
+    "Peaks",
     "PreparedMover",
     "RunResult",
     "apply_overrides",
+    "peak_speeds",
     "prepare_mover",
     "run_scenario",
 ]
@@ -79,32 +84,71 @@ def body_info(shape) -> BodyInfo:
 
 @dataclass(frozen=True, eq=False)
 class MotionSpec:
-    """A resolved motion: principal control poses and the settings that shape it."""
+    """A resolved motion: principal control poses and the settings that shape it.
 
-    control: np.ndarray  # (n+1, 3) principal-frame control poses, radians
+    ``kind`` is ``"bezier"``, ``"bspline"`` or ``"through"`` (``control`` are then
+    keyframes); ``spline_degree`` and ``knots`` are the B-spline's as the scenario gave
+    them (None: degree 3, clamped uniform knots).
+    """
+
+    control: np.ndarray  # (n+1, 3) principal-frame control poses (or keyframes), radians
     e: float
     e_source: str  # "body" (from the shape) | "file" (the scenario) | "override"
     weights: tuple[float, ...]
     frame: str
     samples: int
     offset: tuple[float, float, float]
+    kind: str = "bezier"
+    spline_degree: int | None = None
+    knots: tuple[float, ...] | None = None
 
     @property
     def degree(self) -> int:
+        """The motion's polynomial degree: n for a Bézier motion of n + 1 control poses,
+        the spline degree for a B-spline, 3 (cubic segments) for a motion through keyframes.
+        """
+        if self.kind == "bspline":
+            return 3 if self.spline_degree is None else int(self.spline_degree)
+        if self.kind == "through":
+            return 3
         return self.control.shape[0] - 1
+
+    def _evaluate(self, s, *, e: float, order: int = 0) -> np.ndarray:
+        settings = motion_settings(self.kind, self.weights, self.spline_degree, self.knots)
+        return motion_poses(self.kind, self.control, np.atleast_1d(s), e=e, frame=self.frame,
+                            order=order, **settings)
 
     def poses_at(self, s) -> np.ndarray:
         """Principal-frame poses at s, shape (K, 3)."""
-        return casteljau(self.control, np.atleast_1d(s), e=self.e, weights=self.weights,
-                         frame=self.frame)
+        return self._evaluate(s, e=self.e)
+
+    def derivatives_at(self, s, order: int = 1) -> np.ndarray:
+        """``[pose, d pose/ds, d² pose/ds²]`` up to ``order`` (1 or 2), shape (order+1, K, 3).
+
+        Exact (forward mode through the recursion; docs/math.md, "Derivatives"). At a
+        B-spline knot or a keyframe join they are those of the piece to the right.
+        """
+        return self._evaluate(s, e=self.e, order=order)
+
+    def velocity_at(self, s) -> np.ndarray:
+        """``d pose/ds`` of the principal frame at s, shape (K, 3) (per unit of s)."""
+        return self.derivatives_at(s, 1)[1]
 
     def body_poses_at(self, s) -> np.ndarray:
         """Poses of the body's own frame at s (what the scenario file speaks of)."""
         return compose(self.poses_at(s), inverse(np.asarray(self.offset)))
 
     def bezier_at(self, s) -> np.ndarray:
-        """The classical rational Bézier (e = 1) on the same principal control poses."""
-        return rational_bezier(self.control, np.atleast_1d(s), self.weights)
+        """The e = 1 motion of the same kind on the same principal control poses.
+
+        For a Bézier motion that is the classical rational Bézier (evaluated in Bernstein
+        form, independently of the recursion); for a B-spline the rational B-spline of
+        (x, y, θ), through keyframes the Catmull-Rom spline. At e = 1 every frame gives
+        the same motion.
+        """
+        if self.kind == "bezier":
+            return rational_bezier(self.control, np.atleast_1d(s), self.weights)
+        return self._evaluate(s, e=1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,6 +197,9 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
             if o.frame is not None:
                 changes["frame"] = o.frame
             if o.weights is not None:
+                if m.motion == "through":
+                    raise InputError(f'overrides.weights: mover {m.name!r} has motion "through", '
+                                     f"which has no weights (its poses are keyframes)")
                 if len(o.weights) != len(m.poses):
                     raise InputError(
                         f"overrides.weights: mover {m.name!r} has {len(m.poses)} control poses, "
@@ -178,7 +225,8 @@ def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:
     e, source = ((body.e, "body") if mover.e is None
                  else (float(mover.e), e_source or "file"))
     motion = MotionSpec(control=control, e=e, e_source=source, weights=tuple(mover.weights),
-                        frame=mover.frame, samples=int(mover.samples), offset=body.offset)
+                        frame=mover.frame, samples=int(mover.samples), offset=body.offset,
+                        kind=mover.motion, spline_degree=mover.degree, knots=mover.knots)
     return PreparedMover(name=mover.name, body=body, motion=motion)
 
 
@@ -203,6 +251,7 @@ class MoverResult:
     object_norm_length: float
     deviation_from_bezier: float
     deviation_s: float
+    peaks: Peaks | None = None
 
 
 PropPath = tuple[np.ndarray, np.ndarray]
@@ -227,27 +276,112 @@ class RunResult:
         return any(m.collision.collided for m in self.movers)
 
 
-def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
-    """Largest centroid distance to the e = 1 rational Bézier at equal s, and its s.
+def _peak(f, s: np.ndarray, rtol: float = 0.0) -> tuple[float, float]:
+    """The largest value of ``f`` (vectorised over s) on [0, 1], and its s.
 
-    A 2049-point grid finds the peak's cell pair; scipy's bounded scalar search
-    refines it there (the gap is smooth, so the peak of the cell pair is its maximum).
+    The grid ``s`` finds the peak's cell pair; scipy's bounded scalar search refines it
+    there (``f`` is smooth on the cell pair, so the peak of the pair is its maximum).
+    Values within ``rtol`` of each other count as a tie, won by the smallest s (a
+    constant angular speed peaks at s = 0, not where rounding happens to put it).
     """
     from scipy.optimize import minimize_scalar
 
-    def gap(sv):
-        sv = np.atleast_1d(sv)
-        return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
-
-    s = np.linspace(0.0, 1.0, 2049)
-    g = gap(s)
-    k = int(np.argmax(g))
+    g = f(s)
+    k = int(np.argmax(g >= g.max() - rtol * abs(g.max())))
     lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
-    found = minimize_scalar(lambda x: -gap(x)[0], bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-12})
-    if -found.fun > g[k]:
+    found = minimize_scalar(lambda x: -f(np.atleast_1d(x))[0], bounds=(lo, hi),
+                            method="bounded", options={"xatol": 1e-12})
+    if -found.fun > g[k] + rtol * abs(g[k]):
         return float(-found.fun), float(found.x)
     return float(g[k]), float(s[k])
+
+
+def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
+    """Largest centroid distance to the e = 1 motion of the same kind at equal s, and its s.
+
+    On a 2049-point grid, refined by :func:`_peak`.
+    """
+    def gap(sv):
+        return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
+
+    return _peak(gap, np.linspace(0.0, 1.0, 2049))
+
+
+#: Peak speeds closer than this (relative) are a tie: rounding, not motion.
+PEAK_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """Largest point speed and angular speed of a mover over its motion, with their s.
+
+    ``speed`` in length units per second, ``angular_speed_deg`` in degrees per second,
+    both at the playback duration (s runs from 0 to 1 in ``duration`` seconds).
+    """
+
+    speed: float
+    speed_s: float
+    angular_speed_deg: float
+    angular_speed_s: float
+
+
+def _peak_grid(motion: MotionSpec) -> np.ndarray:
+    """2049 evenly spaced s, plus the knots or joins, where the speed may jump or peak."""
+    s = np.linspace(0.0, 1.0, 2049)
+    if motion.kind == "bspline":
+        p = motion.degree
+        knots = np.asarray(check_knots(motion.knots, motion.control.shape[0], p))
+        s = np.union1d(s, knots)
+    elif motion.kind == "through":
+        s = np.union1d(s, np.arange(motion.control.shape[0]) / (motion.control.shape[0] - 1))
+    return s
+
+
+def peak_speeds(motion: MotionSpec, outline: np.ndarray, duration: float) -> Peaks:
+    """Largest speed of any body point, and largest angular speed, over s in [0, 1].
+
+    A body point at ``r`` (principal frame) moves with ``v + ω·J·R(θ)·r``
+    (``J`` the quarter turn), from the exact derivatives times ``ds/dt = 1/duration``.
+    Its speed is a convex function of r (the norm of an affine map), so over the body
+    it is largest at a vertex of the outline's convex hull: only those are checked.
+    Dense grid (with the knots or joins), then :func:`_peak`'s bounded refinement.
+
+    Examples
+    --------
+    A bar 2 × 0.02 turning a quarter turn in place in 2 s (at e = 1, θ is linear in s):
+    it turns at 45 °/s, and its corners, √(1 + 0.01²) from the centre, move at
+    ``(π/4)·√1.0001 = 0.785437`` units per second.
+
+    >>> spec = MotionSpec(np.array([[0.0, 0, 0], [0, 0, np.pi / 2]]), 1.0, "file", (1, 1),
+    ...                   "start", 2, (0.0, 0.0, 0.0))
+    >>> bar = np.array([[-1.0, -0.01], [1, -0.01], [1, 0.01], [-1, 0.01]])
+    >>> pk = peak_speeds(spec, bar, 2.0)
+    >>> round(pk.speed, 6), round(pk.angular_speed_deg, 6)
+    (0.785437, 45.0)
+    """
+    import shapely
+
+    hull = np.asarray(shapely.MultiPoint(np.asarray(outline)).convex_hull.exterior.coords)[:-1]
+    rate = 1.0 / float(duration)
+
+    def speed(sv):
+        jet = motion.derivatives_at(sv, 1)
+        th, d = jet[0][:, 2], jet[1] * rate
+        c, sn = np.cos(th), np.sin(th)
+        # world offset of each hull vertex, R(θ) r, shape (K, V)
+        ox = c[:, None] * hull[:, 0] - sn[:, None] * hull[:, 1]
+        oy = sn[:, None] * hull[:, 0] + c[:, None] * hull[:, 1]
+        vx = d[:, 0:1] - d[:, 2:3] * oy  # ω × (ox, oy) = ω·(−oy, ox)
+        vy = d[:, 1:2] + d[:, 2:3] * ox
+        return np.hypot(vx, vy).max(axis=1)
+
+    def turn(sv):
+        return np.abs(motion.derivatives_at(sv, 1)[1][:, 2]) * rate
+
+    grid = _peak_grid(motion)
+    v, v_s = _peak(speed, grid, PEAK_RTOL)
+    w, w_s = _peak(turn, grid, PEAK_RTOL)
+    return Peaks(speed=v, speed_s=v_s, angular_speed_deg=float(np.rad2deg(w)), angular_speed_s=w_s)
 
 
 def _prop_paths(prop_s, prop_poses) -> tuple:
@@ -286,7 +420,8 @@ def _motion_error(sc: Scenario, exc: DenominatorError):
         try:
             prepare_mover(m).motion.poses_at(np.array([exc.s]))
         except DenominatorError:
-            return ScenarioError(sc.source or "<scenario>", f"movers[{i}].weights",
+            field = "poses" if m.motion == "through" else "weights"
+            return ScenarioError(sc.source or "<scenario>", f"movers[{i}].{field}",
                                  exc.message)
     return exc
 
@@ -357,10 +492,12 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
             m.poses_at, [path_length, lambda q, a=a, b=b: object_norm_length(q, a, b)]
         )
         dev, dev_s = _deviation_from_bezier(m)
+        peaks = peak_speeds(m, p.body.outline, sc.playback.duration)
         results.append(MoverResult(
             name=p.name, body=p.body, motion=m, s=s, poses=m.body_poses_at(s), collision=coll,
             swept=region, swept_overlap_area=overlap, path_length=plen,
             object_norm_length=olen, deviation_from_bezier=dev, deviation_s=dev_s,
+            peaks=peaks,
         ))
     return RunResult(scenario=sc, overrides=overrides, movers=tuple(results),
                      props=tuple(played.props), steps=played.steps, prop_paths=prop_paths)

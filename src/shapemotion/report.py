@@ -40,6 +40,27 @@ def _contact(c) -> dict:
     }
 
 
+def _knots(motion) -> dict:
+    """A B-spline's knots (the clamped uniform ones when the scenario gave none)."""
+    if motion.kind != "bspline":
+        return {}
+    if motion.knots is not None:
+        return {"knots": [json_float(k) for k in motion.knots]}
+    n, p = motion.control.shape[0], motion.degree
+    inner = [json_float(i / (n - p)) for i in range(n - p + 1)]
+    return {"knots": [0.0] * p + inner + [1.0] * p}
+
+
+def _peaks(peaks) -> dict:
+    if peaks is None:
+        return {}
+    return {
+        "peak_speed": {"value": json_float(peaks.speed), "s": json_float(peaks.speed_s)},
+        "peak_angular_speed": {"value_deg": json_float(peaks.angular_speed_deg),
+                               "s": json_float(peaks.angular_speed_s)},
+    }
+
+
 def mover_to_dict(m) -> dict:
     body, motion, coll = m.body, m.motion, m.collision
     clr = coll.clearance
@@ -59,11 +80,13 @@ def mover_to_dict(m) -> dict:
             },
         },
         "motion": {
+            "kind": motion.kind,
             "e": json_float(motion.e),
             "e_source": motion.e_source,
             "weights": [json_float(w) for w in motion.weights],
             "frame": motion.frame,
             "degree": motion.degree,
+            **_knots(motion),
             "samples": motion.samples,
         },
         "collision": {
@@ -80,6 +103,7 @@ def mover_to_dict(m) -> dict:
         "path_length": json_float(m.path_length),
         "object_norm_length": json_float(m.object_norm_length),
         "deviation_from_bezier": json_float(m.deviation_from_bezier),
+        **_peaks(m.peaks),
         "poses": [
             [json_float(s), json_float(p[0]), json_float(p[1]), json_float(np.rad2deg(p[2]))]
             for s, p in zip(m.s, m.poses, strict=True)
@@ -170,7 +194,7 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
         ),
         ("e", f"{fmt_number(m['motion']['e'])} ({m['motion']['e_source']})"),
         ("weights", w),
-        ("frame, degree", f"{m['motion']['frame']}, {m['motion']['degree']}"),
+        ("motion", _motion_text(m["motion"])),
         ("collided", fmt_number(c["collided"])),
         ("first contact s", fmt_number(c["first_contact_s"])),
         ("contact fraction", fmt_number(c["contact_fraction"])),
@@ -192,6 +216,25 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
         ("path length", fmt_number(m["path_length"], 8)),
         ("object-norm length", fmt_number(m["object_norm_length"], 8)),
         ("deviation from Bézier", fmt_number(m["deviation_from_bezier"], scale=size)),
+        *_peak_rows(m),
+    ]
+
+
+def _motion_text(motion: dict) -> str:
+    """``bezier, frame start, degree 2``; a B-spline also names its knots."""
+    text = f"{motion['kind']}, frame {motion['frame']}, degree {motion['degree']}"
+    if "knots" in motion:
+        text += ", knots " + ", ".join(fmt_number(k) for k in motion["knots"])
+    return text
+
+
+def _peak_rows(m: dict) -> list[tuple[str, str]]:
+    if "peak_speed" not in m:
+        return []
+    v, w = m["peak_speed"], m["peak_angular_speed"]
+    return [
+        ("peak speed", f"{fmt_number(v['value'])} /s at s = {fmt_number(v['s'])}"),
+        ("peak angular speed", f"{fmt_number(w['value_deg'])} °/s at s = {fmt_number(w['s'])}"),
     ]
 
 
