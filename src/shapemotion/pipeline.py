@@ -464,6 +464,7 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool) -> RunRes
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
                        poses_at=p.motion.poses_at, samples=p.motion.samples,
+                       velocity_at=p.motion.velocity_at,
                        tolerance=sc.playback.tolerance * p.body.size)
         for p in prepared
     ]

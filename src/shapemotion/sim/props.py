@@ -3,10 +3,15 @@
 Each physics step ``s_k -> s_{k+1}`` (``dt = duration / steps``) is cut into
 sub-steps so that no mover point moves more than a tenth of the thinnest prop
 or mover piece per sub-step (at most 256): a fast mover cannot jump over a
-crate, and a crate it hits overlaps it by little. Before each sub-step a
-mover's velocity and angular velocity are the finite difference of its exact
-poses over it; after ``space.step`` its pose is reset to the exact pose, so
-nothing drifts.
+crate, and a crate it hits overlaps it by little.
+
+A mover's velocity in a sub-step ``s_u -> s_{u+1}``: with ``Track.velocity_at`` (the
+pipeline gives it) the exact one at ``s_{u+1}``, ``d pose/ds · ds/dt`` with
+``ds/dt = 1/duration``; without it the chord of the exact poses over the sub-step.
+Chipmunk first moves every body by its velocity, then finds contacts and solves
+their impulses, so the body is placed where that move lands exactly on the pose at
+``s_{u+1}``: the props meet the mover at its exact pose *and* its exact velocity.
+After ``space.step`` the pose is reset to the exact pose, so nothing drifts.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from shapemotion import geometry, model
-from shapemotion.errors import LimitError
+from shapemotion.errors import InputError, LimitError
 from shapemotion.sim.bound import chord_bound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.records import PropResult, Scene, Track
@@ -151,6 +156,7 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     sk, s_sub, n_sub, ends = _substeps(tracks, checked, steps, h)
     dt_sub = np.repeat(dt / n_sub, n_sub).tolist()
     mover_poses = [track_poses(t, s_sub).tolist() for t in tracks]
+    rates = [_rates(t, s_sub[1:], 1.0 / float(playback.duration)) for t in tracks]
     start = [(b.position.x, b.position.y, b.angle) for b in scene.props]
     bodies = scene.movers
     k_step = 0
@@ -158,10 +164,18 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
         observer(0, 0.0, scene)
     for u, h_dt in enumerate(dt_sub):
         for j, body in enumerate(bodies):
-            x0, y0, a0 = mover_poses[j][u]
             x1, y1, a1 = mover_poses[j][u + 1]
-            body.velocity = ((x1 - x0) / h_dt, (y1 - y0) / h_dt)
-            body.angular_velocity = (a1 - a0) / h_dt
+            if rates[j] is None:
+                x0, y0, a0 = mover_poses[j][u]
+                body.velocity = ((x1 - x0) / h_dt, (y1 - y0) / h_dt)
+                body.angular_velocity = (a1 - a0) / h_dt
+            else:
+                vx, vy, w = rates[j][u]
+                # placed so that chipmunk's move by v·dt ends on the exact pose (above)
+                body.position = (x1 - vx * h_dt, y1 - vy * h_dt)
+                body.angle = a1 - w * h_dt
+                body.velocity = (vx, vy)
+                body.angular_velocity = w
         space.step(h_dt)
         for j, body in enumerate(bodies):
             x1, y1, a1 = mover_poses[j][u + 1]
@@ -176,6 +190,27 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
         body.velocity = (0.0, 0.0)
         body.angular_velocity = 0.0
     return _prop_results(props, scene, start, touched), steps
+
+
+def _rates(t: Track, s: np.ndarray, ds_dt: float) -> list | None:
+    """``t.velocity_at(s) · ds_dt`` as rows ``(vx, vy, ω)``, checked; None without it.
+
+    The kinematic body is the principal frame itself (pieces in that frame, centre of
+    gravity at its origin: chipmunk gives a kinematic body no mass to move it), so
+    its velocity is the principal pose's: ``d(x, y)/dt`` and ``dθ/dt``, no mapping.
+    """
+    if t.velocity_at is None:
+        return None
+    if not callable(t.velocity_at):
+        raise TypeError(f"mover {t.name!r}: velocity_at must be callable or None")
+    d = np.asarray(t.velocity_at(s), dtype=np.float64)
+    if d.shape != (len(s), 3):
+        raise InputError(f"mover {t.name!r}: velocity_at returned shape {d.shape} "
+                         f"for {len(s)} parameters; expected ({len(s)}, 3)")
+    if not np.all(np.isfinite(d)):
+        k = int(np.flatnonzero(~np.all(np.isfinite(d), axis=1))[0])
+        raise InputError(f"mover {t.name!r}: velocity_at is not finite at s = {s[k]!r}")
+    return (d * ds_dt).tolist()
 
 
 #: A prop "moved" when it ends more than this share of its size away (or turns by more

@@ -37,6 +37,10 @@ class Track:
     tolerance : float
         Absolute tolerance in length units: contacts deeper than this are never
         missed and the clearance is exact to it.
+    velocity_at : callable, optional
+        ``s (K,) -> d poses/ds (K, 3)``, the exact derivative of ``poses_at`` (per unit
+        of s). The props pass then gives the kinematic body its true velocity; None
+        (the default) uses the chord of the poses over each sub-step instead.
     """
 
     name: str
@@ -45,6 +49,7 @@ class Track:
     poses_at: Callable[[np.ndarray], np.ndarray]
     samples: int
     tolerance: float
+    velocity_at: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
