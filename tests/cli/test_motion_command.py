@@ -80,3 +80,84 @@ def test_motion_json_prints_numbers_at_their_precision(capsys):
     assert [p["s"] for p in poses] == [i / 10 for i in range(11)]
     assert poses[3]["s"] == 0.3 and poses[-1]["theta_deg"] == -60.0
     assert poses[-1]["x"] == 20.0 and poses[-1]["y"] == 10.0
+
+
+# --- motion kinds (issue 14) --------------------------------------------------------
+
+_FOUR = "0,0,0;4,2,20;8,0,40;12,2,60"
+_FOUR_RAD = np.array([[0, 0, 0], [4, 2, np.pi / 9], [8, 0, 2 * np.pi / 9], [12, 2, np.pi / 3]])
+
+
+def _csv(capsys):
+    lines = capsys.readouterr().out.strip().splitlines()
+    return np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+
+
+def test_motion_kind_bspline_with_bezier_knots_is_the_bezier(capsys):
+    # Four control poses, degree 3, knots 0000 1111: the B-spline is the cubic Bézier
+    # motion (docs/math.md), so the two commands print the same poses.
+    args = ["motion", "--poses", _FOUR, "--e", "0.3", "--samples", "9", "--frame", "pair"]
+    assert main(args) == 0
+    bezier = _csv(capsys)
+    assert main([*args, "--kind", "bspline", "--degree", "3", "--knots",
+                 "0,0,0,0,1,1,1,1"]) == 0
+    np.testing.assert_allclose(_csv(capsys), bezier, rtol=1e-9, atol=1e-9)
+
+
+def test_motion_kind_through_passes_the_keyframes(capsys):
+    # Four keyframes at s = 0, 1/3, 2/3, 1: samples 0, 3, 6, 9 of 10 are the keyframes.
+    assert main(["motion", "--poses", _FOUR, "--e", "0.2", "--samples", "10",
+                 "--kind", "through"]) == 0
+    got = _csv(capsys)[[0, 3, 6, 9]]
+    np.testing.assert_allclose(got[:, 1:3], _FOUR_RAD[:, :2], atol=1e-9)
+    np.testing.assert_allclose(got[:, 3], [0, 20, 40, 60], atol=1e-9)
+
+
+def test_motion_json_names_the_kind_degree_and_knots(capsys):
+    assert main(["motion", "--poses", _FOUR, "--e", "0.5", "--samples", "2", "--kind",
+                 "bspline", "--degree", "2", "--knots", "0,0,0,0.25,1,1,1",
+                 "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert (data["kind"], data["degree"], data["knots"]) == ("bspline", 2,
+                                                             [0, 0, 0, 0.25, 1, 1, 1])
+
+
+@pytest.mark.parametrize(
+    "extra, fragment",
+    [
+        (["--kind", "through", "--weights", "1,1,1,1"], "--weights: --kind through has no"),
+        (["--kind", "bezier", "--degree", "2"], "--degree: only used with --kind bspline"),
+        (["--kind", "through", "--knots", "0,1"], "--knots: only used with --kind bspline"),
+        (["--kind", "bspline", "--degree", "4"], "--poses: degree 4 needs at least 5"),
+        (["--kind", "bspline", "--knots", "0,0,0,0,0.5,1,1,1"], "--knots[4]: the first and"),
+        (["--kind", "bspline", "--knots", "0,0,0,0,1,1,1"], "--knots: expected 8 knots"),
+        (["--kind", "bspline", "--degree", "0"], "--degree: must be an integer >= 1"),
+        (["--kind", "spline"], "invalid choice: 'spline'"),
+    ],
+)
+def test_motion_kind_bad_input(extra, fragment, capsys):
+    assert main(["motion", "--poses", _FOUR, "--e", "0.5", *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and fragment in err and err.count("\n") == 1
+
+
+def test_motion_bspline_pole_between_printed_samples(capsys):
+    # The pole of test_motion_finds_a_pole_between_printed_samples's two-pose motion
+    # (W crosses zero near s = 0.4) is found for a degree-1 B-spline too, with 3 samples.
+    assert main(["motion", "--poses", "0,0,0;10,10,150", "--e", "0.1", "--weights",
+                 "1,0.25", "--samples", "3", "--kind", "bspline", "--degree", "1"]) == 2
+    assert "vanishes" in capsys.readouterr().err
+
+
+def test_check_prints_the_kind(tmp_path, capsys):
+    path = tmp_path / "k.toml"
+    body = 'body = { type = "box", size = [4.0, 0.4] }\n'
+    path.write_text(
+        f'[[movers]]\nname = "a"\n{body}poses = [[0, 0, 0], [4, 2, 20], [8, 0, 40], '
+        '[12, 2, 60], [16, 0, 80]]\nmotion = "bspline"\ndegree = 2\n'
+        f'[[movers]]\nname = "b"\n{body}poses = [[0, 9, 0], [4, 9, 20], [8, 9, 40]]\n'
+        'motion = "through"\n', encoding="utf-8")
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "motion bspline degree 2, knots clamped uniform" in out
+    assert "motion through 3 keyframes" in out

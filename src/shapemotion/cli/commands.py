@@ -31,40 +31,65 @@ from shapemotion.report import fmt_number
 
 def cmd_motion(args) -> int:
     """Print sampled poses of a shape-dependent motion (no body, no scene)."""
-    from shapemotion.motion.casteljau import casteljau
+    from shapemotion.motion.dispatch import motion_poses
+    from shapemotion.scenario.preflight import motion_problem, motion_settings
 
     ctrl = parse_poses(args.poses)
     weights = floats(args.weights, "--weights") if args.weights is not None else None
-    if weights is not None and len(weights) != len(ctrl):
-        raise UsageError(f"--weights: expected {len(ctrl)} weights (one per pose), "
-                         f"got {len(weights)}")
+    settings = _motion_kind(args, ctrl, weights)
     limit = LIMITS["samples"]
     if not 2 <= args.samples <= limit:
         raise UsageError(f"--samples: must be in [2, {limit}], got {args.samples}")
     # i / (n - 1) is exact where linspace's i * step is not (0.30000000000000004)
     s = np.arange(args.samples) / (args.samples - 1)
-    # a denominator that vanishes between the printed samples is still a pole
-    check = max(args.samples, DEFAULTS["denominator_samples"])
     try:
-        casteljau(ctrl, np.arange(check) / (check - 1), e=args.e, weights=weights,
-                  frame=args.frame)
-        poses = casteljau(ctrl, s, e=args.e, weights=weights, frame=args.frame)
+        poses = motion_poses(args.kind, ctrl, s, e=args.e, frame=args.frame,
+                             **motion_settings(args.kind, *settings))
     except InputError as exc:
         raise UsageError(option_names(str(exc))) from None
+    # a denominator that vanishes between the printed samples is still a pole: the
+    # scenario preflight's check, on max(samples, denominator_samples) values of s
+    problem = motion_problem(ctrl, e=args.e, frame=args.frame, samples=args.samples,
+                             kind=args.kind, weights=settings[0], degree=settings[1],
+                             knots=settings[2])
+    if problem:
+        raise UsageError(f"--weights: {problem}")
     if not np.all(np.isfinite(poses)):  # the library refuses such input; never print it
         raise UsageError("--poses: the motion is not finite for these poses")
     deg = np.rad2deg(poses[:, 2])
     if args.format == "json":
         rows = [{"s": known(si), "x": known(p[0]), "y": known(p[1]),
                  "theta_deg": known(d)} for si, p, d in zip(s, poses, deg, strict=True)]
-        print(json.dumps({"e": args.e, "frame": args.frame,
-                          "weights": list(weights) if weights else [1.0] * len(ctrl),
-                          "poses": rows}, indent=2, allow_nan=False))
+        head = {"kind": args.kind, "e": args.e, "frame": args.frame,
+                "weights": list(weights) if weights else [1.0] * len(ctrl)}
+        if args.kind == "bspline":
+            head.update(degree=settings[1], knots=None if settings[2] is None
+                        else list(settings[2]))
+        print(json.dumps(head | {"poses": rows}, indent=2, allow_nan=False))
     else:
         print("s,x,y,theta_deg")
         for si, p, d in zip(s, poses, deg, strict=True):
             print(f"{si:.10g},{p[0]:.10g},{p[1]:.10g},{d:.10g}")
     return EXIT_OK
+
+
+def _motion_kind(args, ctrl, weights):
+    """``(weights, degree, knots)`` of ``motion --kind``, refusing what a kind has not."""
+    if weights is not None and len(weights) != len(ctrl):
+        raise UsageError(f"--weights: expected {len(ctrl)} weights (one per pose), "
+                         f"got {len(weights)}")
+    if args.kind == "through" and weights is not None:
+        raise UsageError("--weights: --kind through has no weights (the poses are keyframes "
+                         "the body passes through)")
+    if args.kind != "bspline":
+        for option, value in (("--degree", args.degree), ("--knots", args.knots)):
+            if value is not None:
+                raise UsageError(f"{option}: only used with --kind bspline, got --kind "
+                                 f"{args.kind}")
+        return weights, None, None
+    degree = 3 if args.degree is None else args.degree
+    knots = floats(args.knots, "--knots") if args.knots is not None else None
+    return weights, degree, knots
 
 
 def cmd_check(args) -> int:

@@ -19,10 +19,11 @@ from shapemotion.cli.commands import (
     cmd_run,
 )
 from shapemotion.cli.common import Parser
-from shapemotion.model import DEFAULTS, FRAMES, LIMITS, OBJECTIVES
+from shapemotion.model import DEFAULTS, FRAMES, LIMITS, MOTIONS, OBJECTIVES
 
 _FRAME_HELP = ("frame of Eq. (25): start (the first control pose's, invariant under rigid "
-               "changes of the world frame), world (world axes, the paper read literally)")
+               "changes of the world frame), world (world axes, the paper read literally), "
+               "pair (each blend in its own first pose's frame, invariant)")
 
 
 def _size(wh) -> str:
@@ -84,6 +85,15 @@ def _motion(sub) -> None:
                    help="evenly spaced s values (default 11)")
     p.add_argument("--frame", choices=FRAMES, default=DEFAULTS["frame"],
                    help=f"the {_FRAME_HELP} (default {DEFAULTS['frame']})")
+    p.add_argument("--kind", choices=MOTIONS, default="bezier",
+                   help="bezier (one motion of degree = poses - 1, the default), bspline "
+                        "(the poses are B-spline control poses) or through (the poses are "
+                        "keyframes the body passes through; no --weights)")
+    p.add_argument("--degree", type=int, metavar="P",
+                   help="--kind bspline: the spline degree (default 3)")
+    p.add_argument("--knots", metavar="K,K,...",
+                   help="--kind bspline: poses + degree + 1 clamped knots, e.g. "
+                        "0,0,0,0,0.5,1,1,1,1 (default clamped uniform)")
     p.add_argument("--format", choices=("csv", "json"), default="csv",
                    help="csv (default) or json")
     p.set_defaults(func=cmd_motion)
