@@ -16,8 +16,8 @@ from shapemotion import geometry
 from shapemotion._version import __version__
 from shapemotion.errors import InputError, ScenarioError
 from shapemotion.model import FRAMES, LIMITS, MIN_TOLERANCE, Mover, Overrides, Scenario
-from shapemotion.motion.casteljau import DenominatorError, check_weights, rational_bezier
 from shapemotion.motion.bspline import check_knots
+from shapemotion.motion.casteljau import DenominatorError, check_weights, rational_bezier
 from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.distance import converged_lengths, object_norm_length, path_length
 from shapemotion.motion.interpolants import check_e

@@ -1,6 +1,7 @@
 """The denominator preflight: can a motion be evaluated everywhere on [0, 1]?
 
-One check for every motion kind (Bézier, B-spline, through keyframes), used by the loader (every mover and every ``[study]`` grid point), by
+One check for every motion kind (Bézier, B-spline, through keyframes), used by the
+loader (every mover and every ``[study]`` grid point), by
 ``shapemotion check`` / ``motion`` and by the optimiser before a candidate is run.
 
 The rational denominators (running weights) of the weighted de Casteljau recursion
