@@ -141,3 +141,47 @@ def test_weight_ranges_beyond_the_supported_ratio_are_refused_when_parsed():
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": [1e-3, 1e3]})
     with pytest.raises(LimitError, match=r"^vary: weights=0.001:1000 lets weights differ"):
         opt.problem_from(sc)
+
+
+# --- control poses of any motion kind (issue 14) --------------------------------------
+
+_FIVE = [[0, 0, 0], [5, 3, 10], [10, 0, 20], [15, 3, 30], [20, 0, 40]]
+
+
+def _kind_scenario(kind, poses=_FIVE, vary=None):
+    mover = {"name": "plank", "body": PLANK, "poses": poses, "motion": kind, "samples": 5}
+    data = {"name": "t", "movers": [mover]}
+    if vary is not None:
+        data["optimize"] = {"budget": 5, "vary": vary}
+    return scenario_from_dict(data)
+
+
+@pytest.mark.parametrize("kind", ["bspline", "through"])
+def test_pose_variables_move_control_poses_of_any_kind(kind):
+    sc = _kind_scenario(kind, vary={"poses[2]": {"y": [-4, 4], "theta": [0, 40]}})
+    p = opt.problem_from(sc)
+    assert p.names == ("poses[2].y", "poses[2].theta")
+    assert list(p.baseline_x()) == pytest.approx([0.0, math.radians(20)])
+    moved = p.apply([2.5, math.radians(35)])
+    m = moved.movers[0]
+    assert m.motion == kind and m.poses[2] == pytest.approx((10.0, 2.5, math.radians(35)))
+    # The same motion as a file that writes the moved pose itself (a second route).
+    poses = [list(q) for q in _FIVE]
+    poses[2] = [10, 2.5, 35]
+    direct = run_scenario(_kind_scenario(kind, poses)).movers[0]
+    got = run_scenario(moved).movers[0]
+    assert got.path_length == pytest.approx(direct.path_length, rel=1e-12)
+    assert got.poses == pytest.approx(direct.poses, abs=1e-12)
+    if kind == "through":
+        # five keyframes at s = 0, 1/4, ..., 1 and five samples: sample 2 is keyframe 2
+        assert got.poses[2] == pytest.approx((10.0, 2.5, math.radians(35)), abs=1e-12)
+    outcome = opt.evaluate(p, [2.5, math.radians(35)])
+    assert outcome.error is None
+
+
+def test_through_mover_has_no_weights_to_vary():
+    sc = _kind_scenario("through")
+    with pytest.raises(ValueError, match=r'vary: weights: mover \'plank\' has motion "through"'):
+        opt.problem_from(sc, vary="weights")
+    with pytest.raises(ScenarioError, match=r"optimize.vary.weights: .*no weights to vary"):
+        _kind_scenario("through", vary={"weights": True})

@@ -334,8 +334,12 @@ def _pose_variables(settings: Optimize, name: str, n: int) -> list[Variable]:
     return out
 
 
-def _variables(settings: Optimize, name: str, n: int) -> tuple[Variable, ...]:
+def _variables(settings: Optimize, name: str, n: int, motion: str = "bezier"
+               ) -> tuple[Variable, ...]:
     variables: list[Variable] = []
+    if settings.weights is not None and motion == "through":
+        raise InputError(f'vary: weights: mover {name!r} has motion "through", which has no '
+                         f"weights (its poses are keyframes); vary e or poses[i]")
     if settings.weights is not None:
         lo, hi = settings.weights
         if not (0 < lo < hi and math.isfinite(hi)):
@@ -388,7 +392,8 @@ def problem_from(scenario: Scenario, *, vary=None, objective=None, clearance=Non
     name = _mover_name(scenario, settings, mover)
     if mover is not None:
         settings = replace(settings, mover=mover)
-    variables = _variables(settings, name, len(scenario.mover(name).poses))
+    target = scenario.mover(name)
+    variables = _variables(settings, name, len(target.poses), target.motion)
     return Problem(scenario=replace(scenario, optimize=settings), mover=name,
                    variables=variables, objective=settings.objective,
                    clearance=float(settings.clearance), budget=int(settings.budget),
