@@ -113,6 +113,14 @@ class MotionSpec:
             return 3
         return self.control.shape[0] - 1
 
+    @property
+    def knot_vector(self) -> tuple[float, ...] | None:
+        """A B-spline's knots (the clamped uniform ones when none were given); else None."""
+        if self.kind != "bspline":
+            return None
+        knots = check_knots(self.knots, self.control.shape[0], self.degree)
+        return tuple(float(k) for k in knots)
+
     def _evaluate(self, s, *, e: float, order: int = 0) -> np.ndarray:
         settings = motion_settings(self.kind, self.weights, self.spline_degree, self.knots)
         return motion_poses(self.kind, self.control, np.atleast_1d(s), e=e, frame=self.frame,
@@ -329,9 +337,7 @@ def _peak_grid(motion: MotionSpec) -> np.ndarray:
     """2049 evenly spaced s, plus the knots or joins, where the speed may jump or peak."""
     s = np.linspace(0.0, 1.0, 2049)
     if motion.kind == "bspline":
-        p = motion.degree
-        knots = np.asarray(check_knots(motion.knots, motion.control.shape[0], p))
-        s = np.union1d(s, knots)
+        s = np.union1d(s, motion.knot_vector)
     elif motion.kind == "through":
         s = np.union1d(s, np.arange(motion.control.shape[0]) / (motion.control.shape[0] - 1))
     return s

@@ -42,13 +42,8 @@ def _contact(c) -> dict:
 
 def _knots(motion) -> dict:
     """A B-spline's knots (the clamped uniform ones when the scenario gave none)."""
-    if motion.kind != "bspline":
-        return {}
-    if motion.knots is not None:
-        return {"knots": [json_float(k) for k in motion.knots]}
-    n, p = motion.control.shape[0], motion.degree
-    inner = [json_float(i / (n - p)) for i in range(n - p + 1)]
-    return {"knots": [0.0] * p + inner + [1.0] * p}
+    knots = motion.knot_vector
+    return {} if knots is None else {"knots": [json_float(k) for k in knots]}
 
 
 def _peaks(peaks) -> dict:
