@@ -97,3 +97,40 @@ def test_the_study_limit_message_names_the_limit():
     assert info.value.message.startswith(
         f"describes 260 motions, more than the limit of {LIMITS['study_points']} motions per "
         f"study (the study-points limit)")
+
+
+def test_preflight_evaluates_the_movers_kind():
+    # Two poses, degree 1, knots 0 0 1 1: the B-spline is the two-pose motion, so the
+    # pole of test_denominator_error_names_the_pair is there too, named by its span.
+    data = one_mover(poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.25], e=0.1,
+                     motion="bspline", degree=1)
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(data)
+    assert info.value.field == "movers[0].weights" and "span" in info.value.message
+    # The same poses as keyframes: no weights, so no pole; the motion loads.
+    ok = scenario_from_dict(one_mover(poses=[[0, 0, 0], [10, 0, 150]], e=0.1,
+                                      motion="through"))
+    assert ok.movers[0].motion == "through" and ok.movers[0].weights == (1.0, 1.0)
+
+
+def test_motion_problem_through_refuses_weights():
+    ctrl = np.array([[0.0, 0, 0], [5, 1, 0.2], [10, 0, 0.4]])
+    assert motion_problem(ctrl, e=0.5, kind="through") is None
+    assert motion_problem(ctrl, e=0.5, kind="through", weights=(1, 1, 1)) is None
+    msg = motion_problem(ctrl, e=0.5, kind="through", weights=(1, 2, 1))
+    assert 'motion "through" has no weights' in msg
+
+
+def test_study_of_a_through_mover_refuses_weights():
+    data = one_mover(motion="through")
+    data["study"] = {"weights": [[1, 1, 1]]}
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(data)
+    assert info.value.field == "study.weights" and "no weights" in info.value.message
+
+
+def test_study_frames_of_a_bspline_mover_are_checked_as_bspline():
+    poses = [[0, 0, 0], [4, 2, 20], [8, 0, 40], [12, 2, 60]]
+    data = one_mover(poses=poses, motion="bspline")
+    data["study"] = {"frames": ["start", "pair"]}
+    assert scenario_from_dict(data).study.frames == ("start", "pair")

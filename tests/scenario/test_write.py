@@ -184,3 +184,28 @@ def test_generated_scenarios_round_trip(data):
     again = scenario_from_dict(tomllib.loads(text), source="gen.toml")
     assert again == sc
     assert scenario_to_toml(again) == text
+
+
+@pytest.mark.parametrize("extra", [
+    {"motion": "bspline"},
+    {"motion": "bspline", "degree": 2, "knots": [0, 0, 0, 0.25, 0.5, 1, 1, 1]},
+    {"motion": "bspline", "degree": 1, "weights": [1, 2, 0.5, 1, 3]},
+    {"motion": "through", "frame": "pair"},
+])
+def test_motion_kind_round_trips_and_is_written_only_when_set(extra):
+    data = one_mover(poses=[[0, 0, 0], [4, 2, 20], [8, 0, 40], [12, 2, 60], [16, 0, 80]],
+                     **extra)
+    VALIDATOR.validate(data)  # the schema accepts what the loader accepts
+    sc = scenario_from_dict(data)
+    text = scenario_to_toml(sc)
+    assert scenario_from_dict(tomllib.loads(text)) == sc
+    written = tomllib.loads(text)["movers"][0]
+    assert written["motion"] == extra["motion"]
+    assert ("degree" in written) == ("degree" in extra)
+    assert ("knots" in written) == ("knots" in extra)
+    assert ("weights" in written) == (extra["motion"] != "through")
+
+
+def test_bezier_mover_writes_no_kind_keys():
+    written = tomllib.loads(scenario_to_toml(scenario_from_dict(one_mover())))["movers"][0]
+    assert not {"motion", "degree", "knots"} & set(written)
