@@ -35,6 +35,8 @@ CASES = [(p.stem, p.name, {}) for p in sorted((ROOT / "scenarios").glob("*.toml"
     ("paper-two-poses--w15", "paper-two-poses.toml", {"weights": (1, 5)}),
     ("paper-three-poses--world-e0.8", "paper-three-poses.toml", {"frame": "world", "e": 0.8}),
     ("two-posts--mover-e1", "two-posts.toml", {"mover": "plank", "e": 1.0}),
+    ("u-turn-frames--start", "u-turn-frames.toml", {"frame": "start"}),
+    ("slalom-keyframes--e1", "slalom-keyframes.toml", {"e": 1.0}),
 ]
 
 _VERSION = re.compile(r'^  "version": .*$', re.MULTILINE)
