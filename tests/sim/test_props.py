@@ -161,5 +161,6 @@ def test_velocity_at_of_the_wrong_shape_names_the_mover():
     bad = pb.Track(t.name, t.pieces, t.r_max, t.poses_at, t.samples, t.tolerance,
                    velocity_at=lambda s: np.zeros((len(s), 2)))
     far = model.Prop("far", model.Box((0.4, 0.4), center=(50.0, 50.0)))
-    with pytest.raises(ValueError, match=r"mover 'm': velocity_at returned shape"):
+    with pytest.raises(ValueError, match=r"mover 'm': velocity_at must return finite rates .*"
+                                         r"got shape \(\d+, 2\)"):
         pb.simulate_props([bad], [], [far], model.Playback(steps=5))

@@ -204,12 +204,10 @@ def _rates(t: Track, s: np.ndarray, ds_dt: float) -> list | None:
     if not callable(t.velocity_at):
         raise TypeError(f"mover {t.name!r}: velocity_at must be callable or None")
     d = np.asarray(t.velocity_at(s), dtype=np.float64)
-    if d.shape != (len(s), 3):
-        raise InputError(f"mover {t.name!r}: velocity_at returned shape {d.shape} "
-                         f"for {len(s)} parameters; expected ({len(s)}, 3)")
-    if not np.all(np.isfinite(d)):
-        k = int(np.flatnonzero(~np.all(np.isfinite(d), axis=1))[0])
-        raise InputError(f"mover {t.name!r}: velocity_at is not finite at s = {s[k]!r}")
+    if d.shape != (len(s), 3) or not np.all(np.isfinite(d)):
+        raise InputError(f"mover {t.name!r}: velocity_at must return finite rates of shape "
+                         f"({len(s)}, 3) for {len(s)} parameters; got shape {d.shape}"
+                         f"{'' if d.shape != (len(s), 3) else ' with inf or NaN'}")
     return (d * ds_dt).tolist()
 
 
