@@ -284,21 +284,23 @@ class RunResult:
         return any(m.collision.collided for m in self.movers)
 
 
-def _peak(f, s: np.ndarray, rtol: float = 0.0) -> tuple[float, float]:
+def _peak(f, s: np.ndarray, rtol: float = 0.0, *, values: np.ndarray | None = None,
+          xatol: float = 1e-12) -> tuple[float, float]:
     """The largest value of ``f`` (vectorised over s) on [0, 1], and its s.
 
     The grid ``s`` finds the peak's cell pair; scipy's bounded scalar search refines it
     there (``f`` is smooth on the cell pair, so the peak of the pair is its maximum).
     Values within ``rtol`` of each other count as a tie, won by the smallest s (a
     constant angular speed peaks at s = 0, not where rounding happens to put it).
+    ``values`` are ``f(s)`` when the caller has them already.
     """
     from scipy.optimize import minimize_scalar
 
-    g = f(s)
+    g = f(s) if values is None else values
     k = int(np.argmax(g >= g.max() - rtol * abs(g.max())))
     lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
     found = minimize_scalar(lambda x: -f(np.atleast_1d(x))[0], bounds=(lo, hi),
-                            method="bounded", options={"xatol": 1e-12})
+                            method="bounded", options={"xatol": xatol})
     if -found.fun > g[k] + rtol * abs(g[k]):
         return float(-found.fun), float(found.x)
     return float(g[k]), float(s[k])
@@ -370,8 +372,8 @@ def peak_speeds(motion: MotionSpec, outline: np.ndarray, duration: float) -> Pea
     hull = np.asarray(shapely.MultiPoint(np.asarray(outline)).convex_hull.exterior.coords)[:-1]
     rate = 1.0 / float(duration)
 
-    def speed(sv):
-        jet = motion.derivatives_at(sv, 1)
+    def speed(sv, jet=None):
+        jet = motion.derivatives_at(sv, 1) if jet is None else jet
         th, d = jet[0][:, 2], jet[1] * rate
         c, sn = np.cos(th), np.sin(th)
         # world offset of each hull vertex, R(θ) r, shape (K, V)
@@ -381,12 +383,15 @@ def peak_speeds(motion: MotionSpec, outline: np.ndarray, duration: float) -> Pea
         vy = d[:, 1:2] + d[:, 2:3] * ox
         return np.hypot(vx, vy).max(axis=1)
 
-    def turn(sv):
-        return np.abs(motion.derivatives_at(sv, 1)[1][:, 2]) * rate
+    def turn(sv, jet=None):
+        jet = motion.derivatives_at(sv, 1) if jet is None else jet
+        return np.abs(jet[1][:, 2]) * rate
 
     grid = _peak_grid(motion)
-    v, v_s = _peak(speed, grid, PEAK_RTOL)
-    w, w_s = _peak(turn, grid, PEAK_RTOL)
+    jet = motion.derivatives_at(grid, 1)  # one pass on the grid serves both peaks
+    # s to 1e-9 is ample: at a smooth peak the value's error is of the order of its square
+    v, v_s = _peak(speed, grid, PEAK_RTOL, values=speed(grid, jet), xatol=1e-9)
+    w, w_s = _peak(turn, grid, PEAK_RTOL, values=turn(grid, jet), xatol=1e-9)
     return Peaks(speed=v, speed_s=v_s, angular_speed_deg=float(np.rad2deg(w)), angular_speed_s=w_s)
 
 
