@@ -543,3 +543,12 @@ def test_loading_computes_each_body_frame_once(monkeypatch):
     scenario_from_dict(one_mover(body=body) | {"study": {"e": [0.2, 0.5, 1.0],
                                                          "weights": [[1, 2, 1], [1, 1, 1]]}})
     assert len(calls) == 1
+
+
+def test_model_kinds_and_frames_are_the_motion_packages():
+    # The scenario model and the motion package name the same kinds and frames: a
+    # scenario can ask for exactly what motion_poses evaluates.
+    from shapemotion import model, motion
+
+    assert model.MOTIONS == motion.KINDS
+    assert model.FRAMES == motion.FRAMES
