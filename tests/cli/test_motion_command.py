@@ -161,3 +161,16 @@ def test_check_prints_the_kind(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "motion bspline degree 2, knots clamped uniform" in out
     assert "motion through 3 keyframes" in out
+
+
+def test_run_and_render_a_keyframe_scenario(tmp_path, capsys):
+    from conftest import SCENARIOS
+
+    assert main(["run", str(SCENARIOS / "slalom-keyframes.toml"), "--format", "json"]) == 0
+    mover = json.loads(capsys.readouterr().out)["movers"][0]
+    assert mover["motion"]["kind"] == "through" and mover["motion"]["degree"] == 3
+    assert mover["peak_speed"]["value"] > 0 and 0 <= mover["peak_angular_speed"]["s"] <= 1
+    out = tmp_path / "u.png"
+    assert main(["render", str(SCENARIOS / "u-turn-frames.toml"), "-o", str(out),
+                 "--frame", "start"]) == 0
+    assert out.read_bytes()[:4] == b"\x89PNG"
