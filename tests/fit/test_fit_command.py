@@ -87,8 +87,6 @@ def test_ellipse_shorthand_gives_semi_axes_half_the_width_and_height(tmp_path, c
     assert d["a"] == pytest.approx(3.0, rel=2e-3) and d["b"] == pytest.approx(1.0, rel=2e-3)
 
 
-@pytest.mark.xfail(reason="loader support for motion kinds lands with the issue-14 integration",
-                   strict=False)
 def test_fit_toml_runs_and_its_motion_is_the_fitted_one(tmp_path, capsys):
     from shapemotion.pipeline import run_scenario
     from shapemotion.scenario import load_scenario

@@ -39,6 +39,10 @@ class Track:
         and the clearance is exact to it, *proven* when ``speed_bound`` is given
         (up to the floating-point assumptions of docs/math.md, "Guarantees between
         samples"), resting on an estimate of the motion's speed when it is not.
+    velocity_at : callable, optional
+        ``s (K,) -> d poses/ds (K, 3)``, the exact derivative of ``poses_at`` (per unit
+        of s). The props pass then gives the kinematic body its true velocity; None
+        (the default) uses the chord of the poses over each sub-step instead.
     speed_bound : callable, optional
         ``(a (M,), b (M,), r_max) -> (M,)``: a proven upper bound on
         ``sup |x'(s)| + r_max·|θ'(s)|`` over each step ``[a[k], b[k]]``, as
@@ -54,6 +58,7 @@ class Track:
     samples: int
     tolerance: float
     speed_bound: Callable[[np.ndarray, np.ndarray, float], np.ndarray] | None = None
+    velocity_at: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
