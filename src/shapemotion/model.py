@@ -223,8 +223,9 @@ class Playback:
     """Simulated-time settings.
 
     ``tolerance`` is relative to each mover's size (twice the largest distance
-    of a vertex from its centroid): contacts deeper than ``tolerance × size``
-    are never missed.
+    of a vertex from its centroid): no contact deeper than ``tolerance × size`` is
+    missed between samples, proven under the floating-point assumptions of
+    docs/math.md ("Guarantees between samples").
     """
 
     duration: float = DEFAULTS["duration"]

@@ -7,6 +7,7 @@ in one place only.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -142,6 +143,23 @@ class MotionSpec:
     def velocity_at(self, s) -> np.ndarray:
         """``d pose/ds`` of the principal frame at s, shape (K, 3) (per unit of s)."""
         return self.derivatives_at(s, 1)[1]
+
+    def travel_bounds(self, s, r_max: float) -> np.ndarray:
+        """Proven bound on how far any body point within ``r_max`` of the centroid moves
+        over each step of the sorted grid ``s``, shape (N − 1,): the proven sup of
+        |d'| + r_max·|θ'| over the step (docs/math.md, "Guarantees between samples")
+        times its width, rounded up."""
+        from shapemotion.motion.kind_enclosure import speed_bound
+
+        s = np.asarray(s, dtype=np.float64)
+        a, b = s[:-1], s[1:]
+        speed = speed_bound(self.enclosure, a, b, float(r_max))
+        return np.nextafter(speed * (b - a), np.inf)
+
+    @functools.cached_property
+    def enclosure(self):
+        """The motion's proven enclosure (``motion.kind_enclosure``), made once."""
+        return _enclosure(self)
 
     def body_poses_at(self, s) -> np.ndarray:
         """Poses of the body's own frame at s (what the scenario file speaks of)."""
@@ -507,7 +525,7 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool,
     from shapemotion import measure as swept
     from shapemotion import sim as playback
 
-    encs = [_enclosure(p.motion) for p in prepared]
+    encs = [p.motion.enclosure for p in prepared]
     tracks = [
         playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
                        poses_at=p.motion.poses_at, samples=p.motion.samples,

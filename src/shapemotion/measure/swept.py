@@ -29,7 +29,7 @@ from shapemotion.errors import InputError
 from shapemotion.geometry import validate_polygon
 from shapemotion.measure.bracket import refine_bracket
 from shapemotion.measure.region import region_geometry
-from shapemotion.motion.poses import as_poses, vertices_at
+from shapemotion.motion.poses import as_poses, chord_travel, vertices_at
 
 __all__ = ["MAX_SAMPLES", "SweptRegion", "swept_area", "swept_region"]
 
@@ -174,7 +174,7 @@ def _adaptive(body: np.ndarray, poses_at: Callable, rtol: float) -> SweptRegion:
     # (half of it is spread evenly in s, see _UNIFORM_SHARE).
     sp = np.linspace(0.0, 1.0, _PROBE)
     pp = _call(poses_at, sp)
-    step = np.hypot(*np.diff(pp[:, :2], axis=0).T) + r_max * np.abs(np.diff(pp[:, 2]))
+    step = chord_travel(pp, r_max)
     m = np.r_[0.0, np.cumsum(step)]
     total = float(m[-1])
     mu_probe = sp if total == 0 else (1 - _UNIFORM_SHARE) * m / total + _UNIFORM_SHARE * sp

@@ -14,6 +14,7 @@ from shapemotion.errors import InputError
 __all__ = [
     "as_points",
     "as_poses",
+    "chord_travel",
     "compose",
     "inverse",
     "relative",
@@ -155,3 +156,31 @@ def vertices_at(poses, vertices) -> np.ndarray:
     ndarray, shape (N, M, 2)
     """
     return transform_points(poses, vertices)
+
+
+def chord_travel(poses: np.ndarray, r_max: float) -> np.ndarray:
+    """``|Δd| + r_max·|Δθ|`` between consecutive poses along the second-to-last axis.
+
+    To first order, how far a point within ``r_max`` of the centroid moves from one
+    pose to the next; the one place this chord form is written. It is an estimate of
+    the travel along the continuous motion, never a bound on it: the proven bound is
+    :func:`shapemotion.motion.kind_enclosure.speed_bound` (docs/math.md, "Guarantees
+    between samples").
+
+    Parameters
+    ----------
+    poses : ndarray, shape (..., K, 3)
+    r_max : float
+
+    Returns
+    -------
+    ndarray, shape (..., K − 1)
+
+    Examples
+    --------
+    >>> chord_travel(np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.5]]), 2.0)  # 5 + 2·0.5
+    array([6.])
+    """
+    d = np.diff(poses, axis=-2)
+    return np.hypot(d[..., 0], d[..., 1]) + r_max * np.abs(d[..., 2])
+

@@ -126,31 +126,19 @@ def poly(draw, pts: np.ndarray, fill=None, outline=None, width: int = 1) -> None
         draw.polygon(flat, fill=fill, outline=outline, width=width)
 
 
-def step_bound(q: np.ndarray, r_max: float) -> np.ndarray:
-    """Motion bound ``|Δd| + r_max·|Δθ|`` of consecutive poses along axis -2.
-
-    q has shape (…, K, 3); the result (…, K−1) bounds how far any body point
-    within r_max of the centroid moves between poses (to first order).
-
-    NOTE (issue 11): sim (``path_bound``) and measure write the same bound; it
-    belongs in one function in ``motion`` that all three call. Left here until
-    sim and measure are restructured.
-    """
-    d = np.diff(q, axis=-2)
-    return np.hypot(d[..., 0], d[..., 1]) + r_max * np.abs(d[..., 2])
-
-
 def substeps(mover, s: np.ndarray, raster: Raster) -> list[np.ndarray]:
-    """For each frame k, the s values whose stamps fill the trail from s[k-1] to s[k]."""
-    fine_per = 8
+    """For each frame k, the s values whose stamps fill the trail from s[k-1] to s[k].
+
+    The number of stamps comes from the proven bound on how far any body point travels
+    over the frame (the one playback uses), so no point of the body jumps by more than
+    ``TRAIL_STEP_PX`` between stamps (up to ``MAX_SUBSTEPS``).
+    """
     out = [s[:1]]
     if s.size < 2:
         return out
     ds = np.diff(s)
-    fine = (s[:-1, None] + ds[:, None] * np.arange(fine_per + 1)[None, :] / fine_per)
-    q = mover.motion.poses_at(fine.ravel()).reshape(fine.shape[0], fine_per + 1, 3)
-    step = step_bound(q, float(mover.body.r_max)) * raster.px_per_unit
-    n = np.clip(np.ceil(step.sum(axis=1) / TRAIL_STEP_PX), 1, MAX_SUBSTEPS).astype(int)
+    travel = mover.motion.travel_bounds(s, float(mover.body.r_max)) * raster.px_per_unit
+    n = np.clip(np.ceil(travel / TRAIL_STEP_PX), 1, MAX_SUBSTEPS).astype(int)
     for k in range(1, s.size):
         j = np.arange(1, n[k - 1] + 1) / n[k - 1]
         out.append(s[k - 1] + ds[k - 1] * j)

@@ -232,7 +232,8 @@ PLAYBACK = (
         default_text="max(samples − 1, 200)"),
     Key("tolerance", number(LIMITS["min_tolerance"], 1) | {
         "exclusiveMaximum": 1, "description": "relative to the mover's size"},
-        "number", f"contacts deeper than tolerance × size are never missed; at least "
+        "number", f"no contact deeper than tolerance × size is missed (proven: docs/math.md); "
+        f"at least "
         f"{_short(LIMITS['min_tolerance'])} and < 1 (size = twice the largest vertex distance "
         f"from the centroid)", "relative to the mover's size", default=DEFAULTS["tolerance"]),
     Key("gravity", POINT, "`[gx, gy]`", "gravity on the props (0: seen from above)",

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from shapemotion.errors import InputError
+from shapemotion.motion.poses import chord_travel
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.records import Track
 
@@ -57,8 +58,7 @@ def chord_bound(poses: np.ndarray, r_max: float) -> np.ndarray:
     >>> chord_bound(np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.5]]), 2.0)  # 5 + 2·0.5
     array([6.])
     """
-    d = np.diff(poses, axis=-2)
-    return np.hypot(d[..., 0], d[..., 1]) + r_max * np.abs(d[..., 2])
+    return chord_travel(poses, r_max)
 
 
 # Relative allowance for the few roundings in a travel bound computed from proven
