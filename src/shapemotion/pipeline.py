@@ -197,6 +197,16 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
     if overrides is None:
         return scenario
     o = overrides
+    _check_overrides(scenario, o)
+    movers = tuple(_override_mover(m, o) for m in scenario.movers)
+    playback = scenario.playback
+    if o.tolerance is not None:
+        playback = replace(playback, tolerance=float(o.tolerance))
+    return replace(scenario, movers=movers, playback=playback)
+
+
+def _check_overrides(scenario: Scenario, o: Overrides) -> None:
+    """The overrides' own values (the per-mover checks are in :func:`_override_mover`)."""
     if o.mover is not None and o.mover not in {m.name for m in scenario.movers}:
         names = ", ".join(m.name for m in scenario.movers)
         raise InputError(f"overrides.mover: no mover named {o.mover!r} (movers: {names})")
@@ -213,32 +223,29 @@ def apply_overrides(scenario: Scenario, overrides: Overrides | None) -> Scenario
     ):
         raise InputError(f"overrides.tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative "
                          f"to the mover's size), got {o.tolerance}")
-    movers = []
-    for m in scenario.movers:
-        changes = {}
-        if o.samples is not None:
-            changes["samples"] = int(o.samples)
-        if o.mover is None or o.mover == m.name:
-            if o.e is not None:
-                changes["e"] = float(o.e)
-            if o.frame is not None:
-                changes["frame"] = o.frame
-            if o.weights is not None:
-                if m.motion == "through":
-                    raise InputError(f'overrides.weights: mover {m.name!r} has motion "through", '
-                                     f"which has no weights (its poses are keyframes)")
-                if len(o.weights) != len(m.poses):
-                    raise InputError(
-                        f"overrides.weights: mover {m.name!r} has {len(m.poses)} control poses, "
-                        f"got {len(o.weights)} weights"
-                    )
-                check_weights(o.weights, len(m.poses), "overrides.weights")
-                changes["weights"] = tuple(float(w) for w in o.weights)
-        movers.append(replace(m, **changes))
-    playback = scenario.playback
-    if o.tolerance is not None:
-        playback = replace(playback, tolerance=float(o.tolerance))
-    return replace(scenario, movers=tuple(movers), playback=playback)
+
+
+def _override_mover(m: Mover, o: Overrides) -> Mover:
+    """``m`` with the overrides that apply to it written in."""
+    changes = {}
+    if o.samples is not None:
+        changes["samples"] = int(o.samples)
+    if o.mover is not None and o.mover != m.name:
+        return replace(m, **changes)
+    if o.e is not None:
+        changes["e"] = float(o.e)
+    if o.frame is not None:
+        changes["frame"] = o.frame
+    if o.weights is not None:
+        if m.motion == "through":
+            raise InputError(f'overrides.weights: mover {m.name!r} has motion "through", '
+                             f"which has no weights (its poses are keyframes)")
+        if len(o.weights) != len(m.poses):
+            raise InputError(f"overrides.weights: mover {m.name!r} has {len(m.poses)} "
+                             f"control poses, got {len(o.weights)} weights")
+        check_weights(o.weights, len(m.poses), "overrides.weights")
+        changes["weights"] = tuple(float(w) for w in o.weights)
+    return replace(m, **changes)
 
 
 def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:

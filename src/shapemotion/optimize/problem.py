@@ -199,32 +199,19 @@ def parse_vary(items, option: str = "vary") -> Optimize:
     """
     if isinstance(items, str):
         items = [items]
-    weights = e = None
+    found: dict = {"weights": None, "e": None}
     poses: dict[int, dict[str, tuple[float, float]]] = {}
-    seen = set()
     for raw in items:
         if not isinstance(raw, str):
             raise InputError(f"{option}: expected a string, got {raw!r}")
-        text = raw.strip().replace(" ", "")
-        key, eq, value = text.partition("=")
-        if key in seen:
+        key, eq, value = raw.strip().replace(" ", "").partition("=")
+        if (key in found and found[key] is not None) or key in _pose_keys(poses):
             raise InputError(f"{option}: {key!r} is given twice (last: {raw!r})")
         if key == "weights":
-            if eq:
-                weights = _parse_range(value, option, raw)
-                if not weights[0] > 0:
-                    raise InputError(f"{option}: weights must be > 0, got {raw!r}")
-                check_weight_range(*weights, option)
-            else:
-                weights = DEFAULTS["weight_range"]
+            found["weights"] = _weights_range(value, option, raw) if eq else \
+                DEFAULTS["weight_range"]
         elif key == "e":
-            if not eq:
-                raise InputError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, "
-                                 f"got {raw!r}")
-            e = _parse_range(value, option, raw)
-            if not (e[0] > 0 and e[1] <= 1):
-                raise InputError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), "
-                                 f"got {raw!r}")
+            found["e"] = _e_range(value if eq else None, option, raw)
         elif m := _POSE_KEY.fullmatch(key):
             if not eq:
                 raise InputError(f"{option}: {key} needs a range, e.g. {key}=LO:HI, "
@@ -238,12 +225,35 @@ def parse_vary(items, option: str = "vary") -> Optimize:
                 f"{option}: unknown variable {raw!r}; use weights, weights=LO:HI, e=LO:HI or "
                 f"poses[i].x|y|theta=LO:HI (theta in degrees)"
             )
-        seen.add(key)
-    if not seen:
+    if found["weights"] is None and found["e"] is None and not poses:
         raise InputError(f"{option}: nothing to vary")
     vps = tuple(VaryPose(i, c.get("x"), c.get("y"), c.get("theta"))
                 for i, c in sorted(poses.items()))
-    return Optimize(weights=weights, e=e, poses=vps)
+    return Optimize(weights=found["weights"], e=found["e"], poses=vps)
+
+
+def _pose_keys(poses: dict) -> set[str]:
+    """``poses[i].c`` keys already given."""
+    return {f"poses[{i}].{c}" for i, comps in poses.items() for c in comps}
+
+
+def _weights_range(value: str, option: str, raw: str) -> tuple[float, float]:
+    weights = _parse_range(value, option, raw)
+    if not weights[0] > 0:
+        raise InputError(f"{option}: weights must be > 0, got {raw!r}")
+    check_weight_range(*weights, option)
+    return weights
+
+
+def _e_range(value: str | None, option: str, raw: str) -> tuple[float, float]:
+    if value is None:
+        raise InputError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, "
+                         f"got {raw!r}")
+    e = _parse_range(value, option, raw)
+    if not (e[0] > 0 and e[1] <= 1):
+        raise InputError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), "
+                         f"got {raw!r}")
+    return e
 
 
 def _number(value, option: str, *, integer: bool = False):

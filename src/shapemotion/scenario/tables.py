@@ -93,39 +93,12 @@ def study_table(value, movers) -> Study:
     t = as_table(value, "study")
     check_keys(t, "study", keys.names(keys.STUDY), what="[study]")
     mover = which_mover(t, "study", movers)
-    n = len(mover.poses)
     es: tuple[float, ...] = ()
     if "e" in t:
         raw = array(t["e"], "study.e", 1, LIMITS["study_values"], item="values")
         es = tuple(e_value(v, f"study.e[{k}]") for k, v in enumerate(raw))
-    weights: tuple[tuple[float, ...], ...] = ()
-    if "weights" in t:
-        raw = array(t["weights"], "study.weights", 1, LIMITS["study_values"],
-                    item="weight lists")
-        rows = []
-        for j, row in enumerate(raw):
-            rp = f"study.weights[{j}]"
-            if not isinstance(row, list | tuple):
-                raise Bad(rp, f"must be an array of {n} weights, got {got(row)}")
-            if len(row) != n:
-                raise Bad(rp, f"expected {n} weights (mover {mover.name!r} has {n} control "
-                               f"poses), got {len(row)}")
-            rows.append(tuple(positive(v, f"{rp}[{k}]") for k, v in enumerate(row)))
-        if mover.motion == "through":
-            raise Bad("study.weights", f'mover {mover.name!r} has motion "through", which has '
-                                       f"no weights (its poses are keyframes)")
-        weights = tuple(rows)
-    if "frame" in t and "frames" in t:
-        raise Bad("study.frames", "give either frame or frames, not both")
-    frames: tuple[str, ...] = ()
-    if "frame" in t:
-        frames = (choice(t["frame"], "study.frame", keys.FRAME["enum"], "frame"),)
-    elif "frames" in t:
-        raw = array(t["frames"], "study.frames", 1, len(keys.FRAME["enum"]), item="frames")
-        frames = tuple(choice(v, f"study.frames[{k}]", keys.FRAME["enum"], "frame")
-                       for k, v in enumerate(raw))
-        if len(set(frames)) != len(frames):
-            raise Bad("study.frames", f"lists a frame twice: {list(frames)}")
+    weights = _study_weights(t["weights"], mover) if "weights" in t else ()
+    frames = _study_frames(t)
     if not (es or weights or frames):
         raise Bad("study", "nothing to study: give e, weights or frame(s)")
     count = max(len(es), 1) * max(len(weights), 1) * max(len(frames), 1)
@@ -136,6 +109,41 @@ def study_table(value, movers) -> Study:
 
     _check_grid(mover, es, weights, frames)
     return Study(es, weights, frames, t.get("mover"))
+
+
+def _study_weights(value, mover: Mover) -> tuple[tuple[float, ...], ...]:
+    """``[study] weights``: weight lists, one weight per control pose of ``mover``."""
+    n = len(mover.poses)
+    raw = array(value, "study.weights", 1, LIMITS["study_values"], item="weight lists")
+    rows = []
+    for j, row in enumerate(raw):
+        rp = f"study.weights[{j}]"
+        if not isinstance(row, list | tuple):
+            raise Bad(rp, f"must be an array of {n} weights, got {got(row)}")
+        if len(row) != n:
+            raise Bad(rp, f"expected {n} weights (mover {mover.name!r} has {n} control "
+                           f"poses), got {len(row)}")
+        rows.append(tuple(positive(v, f"{rp}[{k}]") for k, v in enumerate(row)))
+    if mover.motion == "through":
+        raise Bad("study.weights", f'mover {mover.name!r} has motion "through", which has '
+                                   f"no weights (its poses are keyframes)")
+    return tuple(rows)
+
+
+def _study_frames(t: dict) -> tuple[str, ...]:
+    """``[study] frame`` (one) or ``frames`` (a list, no repeats)."""
+    if "frame" in t and "frames" in t:
+        raise Bad("study.frames", "give either frame or frames, not both")
+    if "frame" in t:
+        return (choice(t["frame"], "study.frame", keys.FRAME["enum"], "frame"),)
+    if "frames" not in t:
+        return ()
+    raw = array(t["frames"], "study.frames", 1, len(keys.FRAME["enum"]), item="frames")
+    frames = tuple(choice(v, f"study.frames[{k}]", keys.FRAME["enum"], "frame")
+                   for k, v in enumerate(raw))
+    if len(set(frames)) != len(frames):
+        raise Bad("study.frames", f"lists a frame twice: {list(frames)}")
+    return frames
 
 
 def _check_grid(mover: Mover, es, weights, frames) -> None:
