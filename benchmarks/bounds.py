@@ -51,8 +51,11 @@ def main():
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     ratios = {k: [] for k in (*PIECES, "sim")}
     per_step = {k: [] for k in (*PIECES, "sim")}
-    print(f"{'scenario/mover':<34} {'steps':>5} " + " ".join(f"{'max k=' + str(k):>9}"
-                                                          for k in PIECES) + "   max sim")
+    print(
+        f"{'scenario/mover':<34} {'steps':>5} "
+        + " ".join(f"{'max k=' + str(k):>9}" for k in PIECES)
+        + "   max sim"
+    )
     for path in sorted(SCENARIOS.glob("*.toml")):
         sc = load_scenario(path)
         for mover in sc.movers:
@@ -76,10 +79,18 @@ def main():
                 per_step[k].append(statistics.median(times) / (len(s) - 1))
                 row.append(float(r.max()))
             # what detection uses: the pipeline's speed bound on the first grid
-            senc = motion_enclosure(getattr(m, "kind", "bezier"), m.control, e=m.e,
-                                    weights=m.weights, frame=m.frame)
-            track = sim.Track(p.name, p.body.pieces, p.body.r_max, m.poses_at, m.samples,
-                              1.0, speed_bound=lambda a, b, r, enc=senc: speed_bound(enc, a, b, r))
+            senc = motion_enclosure(
+                getattr(m, "kind", "bezier"), m.control, e=m.e, weights=m.weights, frame=m.frame
+            )
+            track = sim.Track(
+                p.name,
+                p.body.pieces,
+                p.body.r_max,
+                m.poses_at,
+                m.samples,
+                1.0,
+                speed_bound=lambda a, b, r, enc=senc: speed_bound(enc, a, b, r),
+            )
             proven = sim.bound.TravelBound(track, s, p.body.r_max).steps
             r = proven[moving] / true[moving]
             assert np.all(r >= 1.0 - 1e-7), (path.name, mover.name, r.min())
@@ -97,9 +108,11 @@ def main():
     for k in (*PIECES, "sim"):
         r = np.asarray(ratios[k])
         us = 1e6 * statistics.median(per_step[k])
-        print(f"k = {k}: proven/true over {len(r)} steps: median {np.median(r):.4f}, "
-              f"p90 {np.percentile(r, 90):.4f}, max {r.max():.4f}; "
-              f"{us:.1f} µs per step (median over movers)")
+        print(
+            f"k = {k}: proven/true over {len(r)} steps: median {np.median(r):.4f}, "
+            f"p90 {np.percentile(r, 90):.4f}, max {r.max():.4f}; "
+            f"{us:.1f} µs per step (median over movers)"
+        )
     print("target: max <= 1.5 (the sim row is what detection and clearance use)")
 
 

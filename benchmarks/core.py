@@ -45,12 +45,16 @@ def loop_casteljau(ctrl, s, e, w):
                 wx = wx0 * (1 - fx) + wx1 * fx
                 wy = wy0 * (1 - fy) + wy1 * fy
                 wt = wt0 * (1 - si) + wt1 * si
-                nxt.append((
-                    (wx0 * x0 * (1 - fx) + wx1 * x1 * fx) / wx,
-                    (wy0 * y0 * (1 - fy) + wy1 * y1 * fy) / wy,
-                    (wt0 * t0 * (1 - si) + wt1 * t1 * si) / wt,
-                    wx, wy, wt,
-                ))
+                nxt.append(
+                    (
+                        (wx0 * x0 * (1 - fx) + wx1 * x1 * fx) / wx,
+                        (wy0 * y0 * (1 - fy) + wy1 * y1 * fy) / wy,
+                        (wt0 * t0 * (1 - si) + wt1 * t1 * si) / wt,
+                        wx,
+                        wy,
+                        wt,
+                    )
+                )
             pts = nxt
         out.append(pts[0][:3])
     return out
@@ -71,30 +75,38 @@ def main():
     rng = np.random.default_rng(1)
     s = np.linspace(0.0, 1.0, N)
     s_small = s[:: N // 2000]
-    print(f"{'degree':>6} {'shapemotion':>14} {'Bernstein e=1':>14} {'python loop':>12} "
-          f"{'vs Bernstein':>13} {'vs loop':>8}")
+    print(
+        f"{'degree':>6} {'shapemotion':>14} {'Bernstein e=1':>14} {'python loop':>12} "
+        f"{'vs Bernstein':>13} {'vs loop':>8}"
+    )
     for degree in (2, 3, 5):
-        ctrl = np.column_stack([
-            np.linspace(0, 20, degree + 1) + rng.normal(0, 2, degree + 1),
-            rng.uniform(0, 15, degree + 1),
-            np.linspace(0, -np.pi / 3, degree + 1),
-        ])
+        ctrl = np.column_stack(
+            [
+                np.linspace(0, 20, degree + 1) + rng.normal(0, 2, degree + 1),
+                rng.uniform(0, 15, degree + 1),
+                np.linspace(0, -np.pi / 3, degree + 1),
+            ]
+        )
         w = rng.uniform(0.5, 2.0, degree + 1)
         ours = median_rate(lambda c=ctrl, w=w: casteljau(c, s, e=0.1, weights=w), N)
         bern = median_rate(lambda c=ctrl, w=w: rational_bezier(c, s, w), N)
         loop = median_rate(lambda c=ctrl, w=w: loop_casteljau(c, s_small, 0.1, w), len(s_small))
-        print(f"{degree:>6} {ours:>12.3g}/s {bern:>12.3g}/s {loop:>10.3g}/s "
-              f"{ours / bern:>12.2f}x {ours / loop:>7.0f}x")
+        print(
+            f"{degree:>6} {ours:>12.3g}/s {bern:>12.3g}/s {loop:>10.3g}/s "
+            f"{ours / bern:>12.2f}x {ours / loop:>7.0f}x"
+        )
     print("target: >= 2.9e6 poses/s at degree 3 on one core")
     bench_bspline(rng, s)
 
 
 def bench_bspline(rng, s, count=50):
-    ctrl = np.column_stack([
-        np.cumsum(rng.uniform(0.5, 2.0, count)),
-        rng.uniform(-5, 5, count),
-        np.cumsum(rng.uniform(-0.5, 0.5, count)),
-    ])
+    ctrl = np.column_stack(
+        [
+            np.cumsum(rng.uniform(0.5, 2.0, count)),
+            rng.uniform(-5, 5, count),
+            np.cumsum(rng.uniform(-0.5, 0.5, count)),
+        ]
+    )
     w = rng.uniform(0.5, 2.0, count)
     knots = clamped_uniform_knots(count, 3)
     homog = BSpline(knots, np.column_stack([ctrl * w[:, None], w]), 3)
@@ -112,8 +124,10 @@ def bench_bspline(rng, s, count=50):
     print("target: >= 2e6 poses/s plain, >= 1e6 poses/s with first derivatives")
     few = ctrl[:8]
     ours_few = median_rate(lambda: bspline(few, s, e=0.1, weights=w[:8]), N)
-    print(f"same with 8 control poses: {ours_few:.3g}/s (cost per sample does not grow "
-          f"with the number of poses: {ours / ours_few:.2f}x)")
+    print(
+        f"same with 8 control poses: {ours_few:.3g}/s (cost per sample does not grow "
+        f"with the number of poses: {ours / ours_few:.2f}x)"
+    )
 
 
 if __name__ == "__main__":

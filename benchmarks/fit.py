@@ -34,8 +34,13 @@ B = A / 10
 def poses(seed: int = 5) -> np.ndarray:
     rng = np.random.default_rng(seed)
     n = 12
-    ctrl = np.column_stack([np.cumsum(rng.uniform(0.5, 2.0, n)), rng.uniform(-2, 2, n),
-                            np.cumsum(rng.uniform(-0.8, 0.8, n))])
+    ctrl = np.column_stack(
+        [
+            np.cumsum(rng.uniform(0.5, 2.0, n)),
+            rng.uniform(-2, 2, n),
+            np.cumsum(rng.uniform(-0.8, 0.8, n)),
+        ]
+    )
     s = np.linspace(0, 1, 200)
     return bspline(ctrl, s, e=0.1, degree=3) + 0.01 * rng.standard_normal((200, 3))
 
@@ -44,8 +49,7 @@ def timed(given, jacobian, repeats):
     wall, cpu, res = [], [], None
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
-        res = fit_motion(given, a=A, b=B, controls=12, degree=3, compare=False,
-                         jacobian=jacobian)
+        res = fit_motion(given, a=A, b=B, controls=12, degree=3, compare=False, jacobian=jacobian)
         wall.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
     return statistics.median(wall), statistics.median(cpu), res
@@ -63,13 +67,17 @@ def main() -> None:
     for jac, reps in (("exact", args.repeats), ("2-point", max(1, args.repeats // 2))):
         rows[jac] = timed(given, jac, reps)
         wall, cpu, res = rows[jac]
-        print(f"{jac:8s} wall {wall:7.3f} s  cpu {cpu:7.3f} s  (median of {reps})  "
-              f"object-norm RMS {res.rms_norm:.6g}  evaluations {res.evaluations}")
+        print(
+            f"{jac:8s} wall {wall:7.3f} s  cpu {cpu:7.3f} s  (median of {reps})  "
+            f"object-norm RMS {res.rms_norm:.6g}  evaluations {res.evaluations}"
+        )
     ratio_wall = rows["2-point"][0] / rows["exact"][0]
     ratio_cpu = rows["2-point"][1] / rows["exact"][1]
-    print(f"2-point / exact: wall {ratio_wall:.1f}x, cpu {ratio_cpu:.1f}x; target: exact "
-          f"under 1 s of one core ({'met' if rows['exact'][1] < 1.0 else 'NOT met'} in CPU "
-          f"time)")
+    print(
+        f"2-point / exact: wall {ratio_wall:.1f}x, cpu {ratio_cpu:.1f}x; target: exact "
+        f"under 1 s of one core ({'met' if rows['exact'][1] < 1.0 else 'NOT met'} in CPU "
+        f"time)"
+    )
 
 
 if __name__ == "__main__":

@@ -25,17 +25,20 @@ def main():
     es = (0.1, 0.3, 0.5, 0.8, 1.0)
     jumps = {e: [] for e in es}
     for _ in range(CASES):
-        ctrl = np.column_stack([
-            np.cumsum(rng.uniform(0.5, 3.0, 8)),
-            rng.uniform(-3.0, 3.0, 8),
-            np.cumsum(rng.uniform(-1.0, 1.0, 8)),
-        ])
+        ctrl = np.column_stack(
+            [
+                np.cumsum(rng.uniform(0.5, 3.0, 8)),
+                rng.uniform(-3.0, 3.0, 8),
+                np.cumsum(rng.uniform(-1.0, 1.0, 8)),
+            ]
+        )
         for e in es:
             for frame in ("start", "pair"):
                 left = bspline(ctrl, np.nextafter(inner, 0), e=e, order=1, frame=frame)[1]
                 right = bspline(ctrl, inner, e=e, order=1, frame=frame)[1]
                 rel = np.linalg.norm(right[:, :2] - left[:, :2], axis=1) / np.linalg.norm(
-                    right[:, :2], axis=1)
+                    right[:, :2], axis=1
+                )
                 jumps[e].extend(rel)
     print(f"{'e':>4} {'median':>9} {'p95':>9} {'max':>9}   (relative velocity jump at knots)")
     for e in es:

@@ -62,35 +62,52 @@ def main(argv=None) -> int:
     gens = {1: [], 2: []}
     histories = {}
     with tempfile.TemporaryDirectory() as tmp:
-        opt.optimize(sc, out=Path(tmp) / "warm", problem=problem.__class__(
-            **{**problem.__dict__, "budget": 2}), progress=False)  # imports, caches
+        opt.optimize(
+            sc,
+            out=Path(tmp) / "warm",
+            problem=problem.__class__(**{**problem.__dict__, "budget": 2}),
+            progress=False,
+        )  # imports, caches
         for r in range(max(1, args.repeats)):
             for workers in (1, 2):
                 de.update(t=0.0, n=0)
                 t0 = time.perf_counter()
-                res = opt.optimize(sc, out=Path(tmp) / f"w{workers}-{r}", problem=problem,
-                                   workers=workers, progress=False)
+                res = opt.optimize(
+                    sc,
+                    out=Path(tmp) / f"w{workers}-{r}",
+                    problem=problem,
+                    workers=workers,
+                    progress=False,
+                )
                 dt = time.perf_counter() - t0
                 total[workers].append(res.evaluations / dt)
                 gens[workers].append(de["n"] / de["t"] if de["t"] else float("nan"))
                 histories.setdefault(workers, res.history)
-                print(f"  run {r + 1}, {workers} worker(s): {res.evaluations} evaluations in "
-                      f"{dt:.2f} s ({de['n']} in DE generations, {de['t']:.2f} s); best "
-                      f"{res.best.objective if res.best else None}", file=sys.stderr)
+                print(
+                    f"  run {r + 1}, {workers} worker(s): {res.evaluations} evaluations in "
+                    f"{dt:.2f} s ({de['n']} in DE generations, {de['t']:.2f} s); best "
+                    f"{res.best.objective if res.best else None}",
+                    file=sys.stderr,
+                )
 
     search.Recorder.de_map = real_de_map
     m1, m2 = statistics.median(total[1]), statistics.median(total[2])
     g1, g2 = statistics.median(gens[1]), statistics.median(gens[2])
-    print(f"scenario {SCENARIO.name}, budget {args.budget}, {len(problem.variables)} variables, "
-          f"{max(1, args.repeats)} run(s) per worker count (medians)")
-    print(f"whole run:       1 worker {m1:6.2f} eval/s, 2 workers {m2:6.2f} eval/s, "
-          f"ratio {m2 / m1:.2f}")
-    print(f"DE generations:  1 worker {g1:6.2f} eval/s, 2 workers {g2:6.2f} eval/s, "
-          f"ratio {g2 / g1:.2f}")
+    print(
+        f"scenario {SCENARIO.name}, budget {args.budget}, {len(problem.variables)} variables, "
+        f"{max(1, args.repeats)} run(s) per worker count (medians)"
+    )
+    print(
+        f"whole run:       1 worker {m1:6.2f} eval/s, 2 workers {m2:6.2f} eval/s, "
+        f"ratio {m2 / m1:.2f}"
+    )
+    print(
+        f"DE generations:  1 worker {g1:6.2f} eval/s, 2 workers {g2:6.2f} eval/s, "
+        f"ratio {g2 / g1:.2f}"
+    )
     same = histories[1] == histories[2]
     print(f"same history with 1 and 2 workers: {'yes' if same else 'NO'}")
-    print(f"load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())} "
-          f"({os.cpu_count()} CPUs)")
+    print(f"load average: {', '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} CPUs)")
     return 0 if same else 1
 
 

@@ -43,21 +43,33 @@ def track(samples: int, proven: bool = True) -> pb.Track:
     if not proven:
         return pb.Track("box", (SQUARE,), R_MAX, straight(*ends), samples, 1e-3 * 2 * R_MAX)
     enc = motion_enclosure("bezier", ends, e=1.0)
-    return pb.Track("box", (SQUARE,), R_MAX, enc.poses_at, samples, 1e-3 * 2 * R_MAX,
-                    speed_bound=lambda a, b, r: speed_bound(enc, a, b, r))
+    return pb.Track(
+        "box",
+        (SQUARE,),
+        R_MAX,
+        enc.poses_at,
+        samples,
+        1e-3 * 2 * R_MAX,
+        speed_bound=lambda a, b, r: speed_bound(enc, a, b, r),
+    )
 
 
 def scattered(n: int, seed: int = 0, near: int = 3) -> list[model.Obstacle]:
     """n obstacles: ``near`` of them 1 unit off the path, the rest at |y| >= 3."""
     rng = np.random.default_rng(seed)
-    obs = [model.Obstacle(f"near{k}", model.Circle((-6.0 + 6.0 * k, 1.2), 0.2))
-           for k in range(min(near, n))]
+    obs = [
+        model.Obstacle(f"near{k}", model.Circle((-6.0 + 6.0 * k, 1.2), 0.2))
+        for k in range(min(near, n))
+    ]
     side = int(np.ceil(np.sqrt(n)))
     while len(obs) < n:
         x = rng.uniform(-12.0, 12.0)
         y = rng.uniform(3.0, 3.0 + 0.5 * side) * rng.choice([-1.0, 1.0])
-        shape = (model.Circle((x, y), 0.15) if len(obs) % 2 else
-                 model.Box((0.3, 0.2), center=(x, y), angle=float(rng.uniform(0, np.pi))))
+        shape = (
+            model.Circle((x, y), 0.15)
+            if len(obs) % 2
+            else model.Box((0.3, 0.2), center=(x, y), angle=float(rng.uniform(0, np.pi)))
+        )
         obs.append(model.Obstacle(f"o{len(obs)}", shape))
     return obs
 
@@ -94,8 +106,10 @@ def throughput(samples: int = 50_000, repeats: int = 9) -> None:
         ours.append(timed(lambda: pb.play([t], obstacles)))
         estimated.append(timed(lambda: pb.play([est], obstacles)))
     b, o, e = (statistics.median(x) for x in (base, ours, estimated))
-    print(f"(1) {samples} poses, 200 obstacles, none near: queries {m.queries}, "
-          f"clearance {m.clearance.min:.4f}; medians of {repeats}; load {os.getloadavg()[0]:.2f}")
+    print(
+        f"(1) {samples} poses, 200 obstacles, none near: queries {m.queries}, "
+        f"clearance {m.clearance.min:.4f}; medians of {repeats}; load {os.getloadavg()[0]:.2f}"
+    )
     print(f"    plain shape_query loop:  {samples / b:,.0f} poses/s ({b * 1e3:.1f} ms)")
     print(f"    play(), proven bound:    {samples / o:,.0f} poses/s ({o * 1e3:.1f} ms)")
     print(f"    play(), chord estimate:  {samples / e:,.0f} poses/s ({e * 1e3:.1f} ms)")
@@ -118,15 +132,20 @@ def scaling(samples: int = 5_000, repeats: int = 5) -> None:
             build.append(t1 - t0)
             detect.append(t2 - t1)
             total.append(timed(lambda obstacles=obstacles: pb.play([t], obstacles)))
-        rows.append((n, *(statistics.median(x) for x in (build, detect, total)),
-                     m.queries, m.clearance.min))
-    print(f"(2) {samples} samples, obstacles scattered away from the path plus 3 near it; "
-          f"medians of {repeats}")
+        rows.append(
+            (n, *(statistics.median(x) for x in (build, detect, total)), m.queries, m.clearance.min)
+        )
+    print(
+        f"(2) {samples} samples, obstacles scattered away from the path plus 3 near it; "
+        f"medians of {repeats}"
+    )
     print("    obstacles   build ms  detect ms   play() ms  queries  clearance")
     for n, b, d, tot, q, c in rows:
         print(f"    {n:>9} {b * 1e3:10.1f} {d * 1e3:10.1f} {tot * 1e3:11.1f} {q:8d}  {c:.4f}")
-    print(f"    ratio 10,000 / 10: detection {rows[-1][2] / rows[0][2]:.2f} (target <= 3), "
-          f"play() with building the space {rows[-1][3] / rows[0][3]:.2f}")
+    print(
+        f"    ratio 10,000 / 10: detection {rows[-1][2] / rows[0][2]:.2f} (target <= 3), "
+        f"play() with building the space {rows[-1][3] / rows[0][3]:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -46,10 +46,16 @@ def scenario() -> Scenario:
         weights=(1.0, 1.0, 1.0),
         e=0.1,
     )
-    posts = (Obstacle("post-clear", Circle((6.75, 8.3), 0.3)),
-             Obstacle("post-hit", Circle((14.0, 11.2), 0.4)))
-    return Scenario(name="bench-three-pose-posts", movers=(plank,), obstacles=posts,
-                    playback=Playback(duration=4.0))
+    posts = (
+        Obstacle("post-clear", Circle((6.75, 8.3), 0.3)),
+        Obstacle("post-hit", Circle((14.0, 11.2), 0.4)),
+    )
+    return Scenario(
+        name="bench-three-pose-posts",
+        movers=(plank,),
+        obstacles=posts,
+        playback=Playback(duration=4.0),
+    )
 
 
 def baseline_gif(result, frames: int, size: int, path: str) -> None:
@@ -71,8 +77,9 @@ def baseline_gif(result, frames: int, size: int, path: str) -> None:
     ax = fig.add_subplot()
     obstacles = []
     for o in result.scenario.obstacles:
-        patch = Polygon(geometry.outline(o.shape), closed=True, facecolor="#999999",
-                        edgecolor="#4D4D4D")
+        patch = Polygon(
+            geometry.outline(o.shape), closed=True, facecolor="#999999", edgecolor="#4D4D4D"
+        )
         ax.add_patch(patch)
         obstacles.append((o.name, patch))
     for v in vertices_at(m.motion.control, m.body.outline):
@@ -106,8 +113,10 @@ def baseline_gif(result, frames: int, size: int, path: str) -> None:
 
 def many_obstacles(n: int) -> Scenario:
     """n small circles in rows of 200 under a plank moving straight along y = 2."""
-    posts = tuple(Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05))
-                  for i in range(n))
+    posts = tuple(
+        Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05))
+        for i in range(n)
+    )
     plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 2.0, 0.0), (40.0, 2.0, 0.0)), (1.0, 1.0))
     return Scenario(name=f"bench-{n}-posts", movers=(plank,), obstacles=posts)
 
@@ -118,10 +127,12 @@ def bench_many(n: int, frames: int, repeats: int) -> None:
     png = timed(lambda: render_png(result), repeats)
     gif = timed(lambda: render_gif(result, frames=frames, progress=False), repeats)
     mp, mg = statistics.median(png), statistics.median(gif)
-    print(f"{n} circle obstacles: render_png 900x700 median {mp:.3f} s "
-          f"({', '.join(f'{t:.3f}' for t in png)}); render_gif {frames} frames 600x600 "
-          f"median {mg:.3f} s ({', '.join(f'{t:.3f}' for t in gif)}); "
-          f"PNG/GIF {mp / mg:.2f} (target <= 2)")
+    print(
+        f"{n} circle obstacles: render_png 900x700 median {mp:.3f} s "
+        f"({', '.join(f'{t:.3f}' for t in png)}); render_gif {frames} frames 600x600 "
+        f"median {mg:.3f} s ({', '.join(f'{t:.3f}' for t in gif)}); "
+        f"PNG/GIF {mp / mg:.2f} (target <= 2)"
+    )
 
 
 def timed(fn, repeats: int) -> list[float]:
@@ -150,17 +161,22 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "baseline.gif")
         baseline_gif(result, 4, px, path)
-        ours = timed(lambda: render_gif(result, frames=n, size=(px, px), progress=False),
-                     args.repeats)
+        ours = timed(
+            lambda: render_gif(result, frames=n, size=(px, px), progress=False), args.repeats
+        )
         base = timed(lambda: baseline_gif(result, n, px, path), args.baseline_repeats)
         base_bytes = os.path.getsize(path)
     gif = render_gif(result, frames=n, size=(px, px), progress=False)
     mo, mb = statistics.median(ours), statistics.median(base)
     print(f"{n} frames at {px}x{px}, cpu count {os.cpu_count()}")
-    print(f"shapemotion render_gif:        median {mo:.3f} s over {len(ours)} runs "
-          f"({', '.join(f'{t:.3f}' for t in ours)}), {len(gif) / 1e3:.0f} kB")
-    print(f"FuncAnimation + PillowWriter:  median {mb:.3f} s over {len(base)} runs "
-          f"({', '.join(f'{t:.3f}' for t in base)}), {base_bytes / 1e3:.0f} kB")
+    print(
+        f"shapemotion render_gif:        median {mo:.3f} s over {len(ours)} runs "
+        f"({', '.join(f'{t:.3f}' for t in ours)}), {len(gif) / 1e3:.0f} kB"
+    )
+    print(
+        f"FuncAnimation + PillowWriter:  median {mb:.3f} s over {len(base)} runs "
+        f"({', '.join(f'{t:.3f}' for t in base)}), {base_bytes / 1e3:.0f} kB"
+    )
     print(f"speed-up: {mb / mo:.1f}x")
     if args.obstacles:
         bench_many(args.obstacles, n, args.many_repeats)

@@ -100,20 +100,30 @@ def main(argv=None) -> int:
     ratio = rate[2] / rate[1]
     serial = sum(per_row)
     bound = serial / greedy_makespan(per_row, 2)
-    print(f"study throughput, {SCENARIO.name}, {len(E)} e x {len(WEIGHTS)} weight sets = "
-          f"{rows} rows, medians of {repeats} runs")
-    print(f"  1 worker : {rate[1]:7.2f} rows/s  ({statistics.median(times[1]):.3f} s; "
-          f"runs {', '.join(f'{t:.2f}' for t in times[1])})")
-    print(f"  2 workers: {rate[2]:7.2f} rows/s  ({statistics.median(times[2]):.3f} s; "
-          f"runs {', '.join(f'{t:.2f}' for t in times[2])})")
+    print(
+        f"study throughput, {SCENARIO.name}, {len(E)} e x {len(WEIGHTS)} weight sets = "
+        f"{rows} rows, medians of {repeats} runs"
+    )
+    print(
+        f"  1 worker : {rate[1]:7.2f} rows/s  ({statistics.median(times[1]):.3f} s; "
+        f"runs {', '.join(f'{t:.2f}' for t in times[1])})"
+    )
+    print(
+        f"  2 workers: {rate[2]:7.2f} rows/s  ({statistics.median(times[2]):.3f} s; "
+        f"runs {', '.join(f'{t:.2f}' for t in times[2])})"
+    )
     print(f"  ratio    : {ratio:.2f}x  (target >= 1.7x)")
-    print(f"  bounds   : pool start-up + shutdown {statistics.median(startup) * 1e3:.0f} ms; "
-          f"rows {min(per_row) * 1e3:.0f}-{max(per_row) * 1e3:.0f} ms "
-          f"(sum {serial:.2f} s), best ratio for grid-order scheduling {bound:.2f}x; "
-          f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(
+        f"  bounds   : pool start-up + shutdown {statistics.median(startup) * 1e3:.0f} ms; "
+        f"rows {min(per_row) * 1e3:.0f}-{max(per_row) * 1e3:.0f} ms "
+        f"(sum {serial:.2f} s), best ratio for grid-order scheduling {bound:.2f}x; "
+        f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+    )
     c1, c2 = (statistics.median(cpu[w]) / rows * 1e3 for w in (1, 2))
-    print(f"  CPU/row  : 1 worker {c1:.0f} ms, 2 workers {c2:.0f} ms (parent + workers); "
-          f"equal CPU but a low ratio means the cores were busy with other work")
+    print(
+        f"  CPU/row  : 1 worker {c1:.0f} ms, 2 workers {c2:.0f} ms (parent + workers); "
+        f"equal CPU but a low ratio means the cores were busy with other work"
+    )
     return 0
 
 

@@ -39,8 +39,7 @@ DEG = np.pi / 180
 
 
 STRAIGHT = CasteljauEnclosure([[0.0, 0.0, 0.0], [20.0, 6.0, -60 * DEG]], e=1.0)
-PAPER = CasteljauEnclosure([[2.0, 4.0, 0.0], [20.0, 10.0, -60 * DEG]], e=0.1,
-                           weights=[1.0, 0.25])
+PAPER = CasteljauEnclosure([[2.0, 4.0, 0.0], [20.0, 10.0, -60 * DEG]], e=0.1, weights=[1.0, 0.25])
 
 
 def straight(s):
@@ -86,8 +85,12 @@ def main():
         rows = [
             ("swept_region(poses)", t_ours, ours.area, ours.error_bound),
             ("naive union_all of samples", t_naive, a_naive, None),
-            (f"swept_region(callable) n={adaptive.samples}", t_adaptive, adaptive.area,
-             adaptive.error_bound),
+            (
+                f"swept_region(callable) n={adaptive.samples}",
+                t_adaptive,
+                adaptive.area,
+                adaptive.error_bound,
+            ),
         ]
         plain = median_ms(lambda m=motion: swept_region(PLANK, m, samples=N))
         br = swept_region(PLANK, enc.poses_at, samples=N, bracket=enc)
@@ -98,13 +101,17 @@ def main():
             b = f"{bound / area:12.1e}" if bound is not None else f"{'-':>12}"
             print(f"{name:<10} {label:<28} {t:7.2f}ms {err:11.1e} {b}")
         inside = lower <= ref.area <= upper
-        print(f"{name:<10} {'bracket, callable n=' + str(N):<28} {t_br:7.2f}ms "
-              f"(without: {plain:.2f}ms) width {(upper - lower) / br.area:.1e} rel., "
-              f"reference inside: {inside}")
+        print(
+            f"{name:<10} {'bracket, callable n=' + str(N):<28} {t_br:7.2f}ms "
+            f"(without: {plain:.2f}ms) width {(upper - lower) / br.area:.1e} rel., "
+            f"reference inside: {inside}"
+        )
         ratio = t_naive / t_ours
         better = abs(a_naive - ref.area) / max(abs(ours.area - ref.area), 1e-300)
-        print(f"{name:<10} speed-up {ratio:.1f}x over naive; error {better:.0f}x smaller; "
-              f"reference {ref.area:.10g} (error_bound {ref.error_bound / ref.area:.0e} rel.)\n")
+        print(
+            f"{name:<10} speed-up {ratio:.1f}x over naive; error {better:.0f}x smaller; "
+            f"reference {ref.area:.10g} (error_bound {ref.error_bound / ref.area:.0e} rel.)\n"
+        )
     print("target: swept_region on 1,000 samples <= 20 ms, and more accurate than naive;")
     print("        the proven bracket at 1e-3 on the 1,000-sample plank <= 20 ms")
 

@@ -12,8 +12,13 @@ from hypothesis import HealthCheck, settings
 settings.register_profile(
     "default", deadline=None, max_examples=60, suppress_health_check=[HealthCheck.too_slow]
 )
-settings.register_profile("ci", deadline=None, max_examples=60, derandomize=True,
-                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile(
+    "ci",
+    deadline=None,
+    max_examples=60,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 settings.load_profile("ci" if os.environ.get("CI") else "default")
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -79,8 +84,10 @@ def _every_report_matches_its_schema(monkeypatch, report_validator):
         errors = sorted(report_validator.iter_errors(rep), key=lambda e: list(e.path))
         if errors:
             first = errors[0]
-            raise AssertionError(f"report.json does not match docs/report.schema.json at "
-                                 f"{'/'.join(map(str, first.path))}: {first.message}")
+            raise AssertionError(
+                f"report.json does not match docs/report.schema.json at "
+                f"{'/'.join(map(str, first.path))}: {first.message}"
+            )
         return rep
 
     monkeypatch.setattr(report, "run_to_dict", checked)

@@ -8,8 +8,18 @@ from shapemotion.scenario import scenario_from_dict
 PLANK = {"type": "box", "size": [4.0, 0.4]}
 
 
-def scenario(poses, *, obstacles=(), vary=None, budget=40, seed=0, clearance=None,
-              objective=None, weights=None, e=None):
+def scenario(
+    poses,
+    *,
+    obstacles=(),
+    vary=None,
+    budget=40,
+    seed=0,
+    clearance=None,
+    objective=None,
+    weights=None,
+    e=None,
+):
     mover = {"name": "plank", "body": PLANK, "poses": [list(p) for p in poses]}
     if weights is not None:
         mover["weights"] = list(weights)

@@ -9,7 +9,8 @@ import pytest
 import shapemotion
 
 MODULES = sorted(
-    m.name for m in pkgutil.walk_packages(shapemotion.__path__, "shapemotion.")
+    m.name
+    for m in pkgutil.walk_packages(shapemotion.__path__, "shapemotion.")
     if m.name not in {"shapemotion.__main__"}
 )
 

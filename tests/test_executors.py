@@ -31,9 +31,13 @@ TWO_POSTS = ROOT / "scenarios" / "two-posts.toml"
 
 
 def _cli(*args, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "shapemotion", *map(str, args)],
-                          capture_output=True, text=True, timeout=kw.pop("timeout", 300),
-                          **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "shapemotion", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=kw.pop("timeout", 300),
+        **kw,
+    )
 
 
 def _free_port() -> int:
@@ -97,8 +101,7 @@ def _shared_plus(shared, item):
 
 def test_run_unordered_gives_every_index_once():
     for workers in (1, 2):
-        got = dict(executors.run_unordered(_shared_plus, [1, 2, 3, 4], shared=10,
-                                           workers=workers))
+        got = dict(executors.run_unordered(_shared_plus, [1, 2, 3, 4], shared=10, workers=workers))
         assert got == {0: 11, 1: 12, 2: 13, 3: 14}
     assert list(executors.run_unordered(_shared_plus, [], shared=0, workers=2)) == []
     assert multiprocessing.active_children() == []
@@ -113,8 +116,10 @@ def test_bad_executor_arguments(monkeypatch):
     with pytest.raises(executors.MissingExtraError, match=r"shapemotion\[dask\]") as info:
         list(executors.run_unordered(_shared_plus, [1], dask="tcp://127.0.0.1:1"))
     assert isinstance(info.value, ValueError)  # the CLI reports it in one line, exit 2
-    with pytest.raises(ValueError, match=r"shapemotion\[dask\]"), \
-            executors.executor_map(dask="tcp://127.0.0.1:1"):
+    with (
+        pytest.raises(ValueError, match=r"shapemotion\[dask\]"),
+        executors.executor_map(dask="tcp://127.0.0.1:1"),
+    ):
         pass
 
 
@@ -145,16 +150,27 @@ def dask_cluster():
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     logs = open(os.devnull, "w")  # noqa: SIM115 - closed below
-    procs = [subprocess.Popen([*base, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], stdout=logs, stderr=logs)]
+    procs = [
+        subprocess.Popen(
+            [*base, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            stdout=logs,
+            stderr=logs,
+        )
+    ]
     try:
-        procs.append(subprocess.Popen([*base, "worker", address, "--nworkers", "2",
-                                       "--nthreads", "1", "--no-dashboard"],
-                                      stdout=logs, stderr=logs))
+        procs.append(
+            subprocess.Popen(
+                [*base, "worker", address, "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                stdout=logs,
+                stderr=logs,
+            )
+        )
         deadline = time.monotonic() + 90
         while True:
-            with contextlib.suppress(OSError, TimeoutError), \
-                    distributed.Client(address, set_as_default=False, timeout="5s") as c:
+            with (
+                contextlib.suppress(OSError, TimeoutError),
+                distributed.Client(address, set_as_default=False, timeout="5s") as c,
+            ):
                 if len(c.scheduler_info()["workers"]) == 2:
                     break
             if time.monotonic() > deadline or any(p.poll() is not None for p in procs):
@@ -170,12 +186,10 @@ def dask_cluster():
 @pytest.mark.slow
 def test_cli_compare_on_a_real_cluster_equals_a_local_run(dask_cluster, tmp_path):
     grid = ["--e", "0.1,0.5,1", "--weights", "1,1,1;1,3,1"]
-    r = _cli("compare", THREE_POSE_POST, *grid, "--out", tmp_path / "dask",
-             "--dask", dask_cluster)
+    r = _cli("compare", THREE_POSE_POST, *grid, "--out", tmp_path / "dask", "--dask", dask_cluster)
     assert r.returncode == 0, r.stderr
     assert "No clients found" not in r.stderr
-    local = _cli("compare", THREE_POSE_POST, *grid, "--out", tmp_path / "local",
-                 "--workers", "1")
+    local = _cli("compare", THREE_POSE_POST, *grid, "--out", tmp_path / "local", "--workers", "1")
     assert local.returncode == 0, local.stderr
     rows = study.rows_from_csv((tmp_path / "dask" / "compare.csv").read_text())
     assert len(rows) == 6
@@ -189,8 +203,7 @@ def test_cli_compare_on_a_real_cluster_equals_a_local_run(dask_cluster, tmp_path
 @pytest.mark.slow
 def test_cli_optimize_on_a_real_cluster_equals_a_local_run(dask_cluster, tmp_path):
     common = ["--budget", "12", "--seed", "3", "--objective", "path_length"]
-    r = _cli("optimize", TWO_POSTS, *common, "--out", tmp_path / "dask", "--dask",
-             dask_cluster)
+    r = _cli("optimize", TWO_POSTS, *common, "--out", tmp_path / "dask", "--dask", dask_cluster)
     assert r.returncode in (0, 1), r.stderr  # 1: nothing feasible within the budget
     local = _cli("optimize", TWO_POSTS, *common, "--out", tmp_path / "local")
     assert local.returncode == r.returncode, local.stderr
@@ -222,8 +235,9 @@ def test_an_unreachable_address_fails_within_the_connect_timeout(tmp_path):
     elapsed = time.monotonic() - t0
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: --dask: cannot connect to "
-                                                   f"{address!r} within 10 s"), r.stderr
+    assert len(lines) == 1 and lines[0].startswith(
+        f"error: --dask: cannot connect to {address!r} within 10 s"
+    ), r.stderr
     assert "Exception ignored" not in r.stderr
     assert elapsed < executors.CONNECT_TIMEOUT_S + 10
 
@@ -248,8 +262,12 @@ def _terminate_when_working(args, settle: float):
 
     Returns (exit code, stderr, the worker PIDs seen before the kill).
     """
-    proc = subprocess.Popen([sys.executable, "-m", "shapemotion", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "shapemotion", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 120
         kids: set[int] = set()
@@ -276,7 +294,8 @@ def test_sigterm_to_compare_keeps_finished_rows_and_stops_the_workers(tmp_path):
     # 40 e x the file's 3 weight sets = 120 points, ~0.3 s each
     e = ",".join(f"{k / 40:g}" for k in range(1, 41))
     code, err, kids = _terminate_when_working(
-        ["compare", THREE_POSE_POST, "--e", e, "--out", tmp_path, "--workers", "2"], 3.0)
+        ["compare", THREE_POSE_POST, "--e", e, "--out", tmp_path, "--workers", "2"], 3.0
+    )
     assert kids and not any(_alive(p) for p in kids)  # no process outlives the command
     assert "Traceback" not in err
     rows = study.rows_from_csv((tmp_path / "compare.csv").read_text())
@@ -294,7 +313,8 @@ def test_sigterm_to_compare_keeps_finished_rows_and_stops_the_workers(tmp_path):
 @pytest.mark.slow
 def test_sigterm_to_optimize_keeps_the_best_so_far_and_stops_the_workers(tmp_path):
     code, err, kids = _terminate_when_working(
-        ["optimize", TWO_POSTS, "--budget", "400", "--out", tmp_path, "--workers", "2"], 4.0)
+        ["optimize", TWO_POSTS, "--budget", "400", "--out", tmp_path, "--workers", "2"], 4.0
+    )
     assert kids and not any(_alive(p) for p in kids)
     assert "Traceback" not in err
     rep = json.loads((tmp_path / "optimize.json").read_text())

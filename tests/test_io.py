@@ -46,8 +46,13 @@ def test_a_directory_in_place_of_one_output_writes_none_of_the_set(tmp_path):
     (tmp_path / "report.json").write_text("old json")
     (tmp_path / "report.md").mkdir()
     with pytest.raises(OutputError, match=r"report\.md: it is a directory"):
-        write_outputs({tmp_path / "report.json": "new", tmp_path / "report.md": "new",
-                       tmp_path / "figure.png": b"\x89PNG"})
+        write_outputs(
+            {
+                tmp_path / "report.json": "new",
+                tmp_path / "report.md": "new",
+                tmp_path / "figure.png": b"\x89PNG",
+            }
+        )
     assert (tmp_path / "report.json").read_text() == "old json"
     assert _listing(tmp_path) == ["report.json", "report.md"]
 
@@ -62,8 +67,11 @@ def test_a_rename_failing_midway_restores_the_whole_old_set(tmp_path, monkeypatc
 
     def flaky(src, dst):
         calls.append((str(src), str(dst)))
-        if str(dst).endswith("b.txt") and ".shapemotion-staging-" in str(src) \
-                and ".old." not in str(src):
+        if (
+            str(dst).endswith("b.txt")
+            and ".shapemotion-staging-" in str(src)
+            and ".old." not in str(src)
+        ):
             raise PermissionError(13, "Permission denied")
         return real(src, dst)
 

@@ -5,8 +5,10 @@ import shapemotion
 
 
 def test_import_loads_no_heavy_dependency():
-    code = ("import sys, shapemotion; "
-            "print(sorted(m for m in ('pymunk', 'shapely', 'matplotlib') if m in sys.modules))")
+    code = (
+        "import sys, shapemotion; "
+        "print(sorted(m for m in ('pymunk', 'shapely', 'matplotlib') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
@@ -17,6 +19,10 @@ def test_every_public_name_resolves():
 
 
 def test_python_m_runs_the_cli():
-    out = subprocess.run([sys.executable, "-m", "shapemotion", "--version"],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "shapemotion", "--version"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert out.stdout.strip() == f"shapemotion {shapemotion.__version__}"

@@ -11,9 +11,12 @@ L_SHAPE = PolygonShape(vertices=((0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3))
 
 
 def _mover(**kw):
-    base = dict(name="m", body=Box(size=(4.0, 0.4)),
-                poses=((2.0, 4.0, 0.0), (8.0, 15.0, -30 * DEG), (20.0, 10.0, -60 * DEG)),
-                weights=(1.0, 1.0, 1.0))
+    base = dict(
+        name="m",
+        body=Box(size=(4.0, 0.4)),
+        poses=((2.0, 4.0, 0.0), (8.0, 15.0, -30 * DEG), (20.0, 10.0, -60 * DEG)),
+        weights=(1.0, 1.0, 1.0),
+    )
     return Mover(**(base | kw))
 
 
@@ -35,6 +38,7 @@ def test_l_shape_offset_is_centroid_and_diagonal_axis():
     assert abs(abs(b.offset[2]) - 45 * DEG) < 1e-9
     # In the principal frame the outline's first moments vanish and the axes are principal.
     from shapemotion.geometry import polygon_moments
+
     area, centroid, cov = polygon_moments(b.outline)
     assert area == pytest.approx(5.0)
     assert centroid == pytest.approx((0, 0), abs=1e-12)
@@ -70,20 +74,24 @@ def test_e_source_says_where_e_came_from_in_a_run():
     assert sources == ["body", "file"]
     run = run_scenario(sc, Overrides(e=0.3, mover="n"), measures=False)
     assert [(m.motion.e_source, m.motion.e) for m in run.movers] == [
-        ("body", pytest.approx(0.1)), ("override", 0.3)]
+        ("body", pytest.approx(0.1)),
+        ("override", 0.3),
+    ]
     run = run_scenario(sc, Overrides(e=0.7), measures=False)
     assert [m.motion.e_source for m in run.movers] == ["override", "override"]
 
 
 @pytest.mark.parametrize(
     "ov, match",
-    [(Overrides(mover="zz"), "overrides.mover: no mover named 'zz'"),
-     (Overrides(weights=(1, 1)), "overrides.weights: mover 'm' has 3 control poses, got 2"),
-     (Overrides(weights=(1, -1, 1)), r"overrides.weights\[1\]: must be > 0"),
-     (Overrides(e=2.0), "axes are swapped"),
-     (Overrides(samples=1), "overrides.samples: must be in"),
-     (Overrides(tolerance=0.0), "overrides.tolerance"),
-     (Overrides(tolerance=1e-12), r"overrides.tolerance: must be in \[1e-09, 1\)")],
+    [
+        (Overrides(mover="zz"), "overrides.mover: no mover named 'zz'"),
+        (Overrides(weights=(1, 1)), "overrides.weights: mover 'm' has 3 control poses, got 2"),
+        (Overrides(weights=(1, -1, 1)), r"overrides.weights\[1\]: must be > 0"),
+        (Overrides(e=2.0), "axes are swapped"),
+        (Overrides(samples=1), "overrides.samples: must be in"),
+        (Overrides(tolerance=0.0), "overrides.tolerance"),
+        (Overrides(tolerance=1e-12), r"overrides.tolerance: must be in \[1e-09, 1\)"),
+    ],
 )
 def test_bad_overrides(ov, match):
     with pytest.raises(ValueError, match=match):
@@ -95,8 +103,7 @@ def test_deviation_from_bezier_is_zero_at_e_one_and_matches_brute_force():
     motion = prepare_mover(_mover(e=0.1)).motion
     dev, s_dev = _deviation_from_bezier(motion)
     s = np.linspace(0, 1, 200001)
-    brute = np.hypot(*(casteljau(motion.control, s, e=0.1)[:, :2]
-                       - motion.bezier_at(s)[:, :2]).T)
+    brute = np.hypot(*(casteljau(motion.control, s, e=0.1)[:, :2] - motion.bezier_at(s)[:, :2]).T)
     assert dev == pytest.approx(brute.max(), rel=1e-9)
     assert dev >= brute.max() - 1e-12
     assert s_dev == pytest.approx(s[np.argmax(brute)], abs=1e-4)
@@ -111,8 +118,7 @@ def test_prop_paths_carry_each_crate_to_its_final_pose():
     sc = load_scenario(SCENARIOS / "crates.toml")
     result = run_scenario(sc, measures=False)
     assert len(result.prop_paths) == len(sc.props) > 0
-    for prop, pr, (s, transforms) in zip(sc.props, result.props, result.prop_paths,
-                                          strict=True):
+    for prop, pr, (s, transforms) in zip(sc.props, result.props, result.prop_paths, strict=True):
         assert s[0] == 0.0 and s[-1] == pytest.approx(1.0)
         np.testing.assert_array_equal(transforms[0], [0, 0, 0])
         # playback puts a prop's body at its area centroid with angle 0

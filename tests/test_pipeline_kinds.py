@@ -15,14 +15,19 @@ from shapemotion.model import Box, Mover, Overrides, Playback, Scenario
 from shapemotion.pipeline import apply_overrides, peak_speeds, prepare_mover, run_scenario
 
 DEG = np.pi / 180
-POSES = ((0.0, 0.0, 0.0), (5.0, 3.0, 30 * DEG), (10.0, -1.0, 50 * DEG), (15.0, 2.0, 20 * DEG),
-         (20.0, 0.0, 80 * DEG), (25.0, 3.0, 60 * DEG))
+POSES = (
+    (0.0, 0.0, 0.0),
+    (5.0, 3.0, 30 * DEG),
+    (10.0, -1.0, 50 * DEG),
+    (15.0, 2.0, 20 * DEG),
+    (20.0, 0.0, 80 * DEG),
+    (25.0, 3.0, 60 * DEG),
+)
 W6 = (1.0, 2.0, 0.5, 1.5, 1.0, 0.8)
 
 
 def _mover(**kw):
-    base = dict(name="m", body=Box(size=(4.0, 0.4)), poses=POSES, weights=(1.0,) * 6,
-                samples=21)
+    base = dict(name="m", body=Box(size=(4.0, 0.4)), poses=POSES, weights=(1.0,) * 6, samples=21)
     return Mover(**(base | kw))
 
 
@@ -31,8 +36,11 @@ def test_bspline_with_bezier_knots_runs_as_the_bezier_mover():
     # (docs/math.md); the run's numbers must agree, through every frame.
     for frame in ("start", "world", "pair"):
         bez = prepare_mover(_mover(weights=W6, frame=frame)).motion
-        bsp = prepare_mover(_mover(weights=W6, frame=frame, motion="bspline", degree=5,
-                                   knots=(0.0,) * 6 + (1.0,) * 6)).motion
+        bsp = prepare_mover(
+            _mover(
+                weights=W6, frame=frame, motion="bspline", degree=5, knots=(0.0,) * 6 + (1.0,) * 6
+            )
+        ).motion
         s = np.linspace(0, 1, 57)
         np.testing.assert_allclose(bsp.poses_at(s), bez.poses_at(s), atol=1e-12)
         np.testing.assert_allclose(bsp.bezier_at(s), bez.bezier_at(s), atol=1e-12)
@@ -111,8 +119,10 @@ def test_peak_speed_bounds_every_vertex_chord_speed(kind):
     c, sn = np.cos(q[:, 2:3]), np.sin(q[:, 2:3])
     vx = q[:, 0:1] + c * p.body.outline[:, 0] - sn * p.body.outline[:, 1]
     vy = q[:, 1:2] + sn * p.body.outline[:, 0] + c * p.body.outline[:, 1]
-    fd = np.hypot(np.gradient(vx, s, axis=0, edge_order=2),
-                  np.gradient(vy, s, axis=0, edge_order=2)) / duration
+    fd = (
+        np.hypot(np.gradient(vx, s, axis=0, edge_order=2), np.gradient(vy, s, axis=0, edge_order=2))
+        / duration
+    )
     assert fd.max() <= pk.speed * (1 + 1e-6)
     assert fd.max() == pytest.approx(pk.speed, rel=1e-6)
     turn = np.abs(np.gradient(q[:, 2], s, edge_order=2)) / duration
@@ -120,8 +130,9 @@ def test_peak_speed_bounds_every_vertex_chord_speed(kind):
 
 
 def test_run_reports_peaks_and_kind():
-    sc = Scenario(name="k", movers=(_mover(motion="bspline", degree=2),),
-                  playback=Playback(duration=2.0))
+    sc = Scenario(
+        name="k", movers=(_mover(motion="bspline", degree=2),), playback=Playback(duration=2.0)
+    )
     res = run_scenario(sc, measures=False)
     mr = res.movers[0]
     assert mr.motion.kind == "bspline" and mr.peaks is not None

@@ -12,9 +12,19 @@ from shapemotion.pipeline import run_scenario
 from shapemotion.report import run_to_dict, to_json, to_markdown, to_text
 from shapemotion.scenario import load_scenario
 
-MOVER_KEYS = {"name", "body", "motion", "collision", "swept_area", "swept_area_error_bound",
-              "swept_overlap_area", "clearance", "path_length", "object_norm_length",
-              "deviation_from_bezier"}
+MOVER_KEYS = {
+    "name",
+    "body",
+    "motion",
+    "collision",
+    "swept_area",
+    "swept_area_error_bound",
+    "swept_overlap_area",
+    "clearance",
+    "path_length",
+    "object_norm_length",
+    "deviation_from_bezier",
+}
 
 
 @pytest.fixture(scope="module")
@@ -30,8 +40,9 @@ def test_fixed_keys(post_reports):
     assert m.keys() >= MOVER_KEYS
     assert {"area", "a", "b", "e", "convex_pieces"} <= m["body"].keys()
     assert {"e", "e_source", "weights", "frame", "degree"} <= m["motion"].keys()
-    assert {"collided", "first_contact_s", "contact_fraction", "max_depth",
-            "contacts"} <= m["collision"].keys()
+    assert {"collided", "first_contact_s", "contact_fraction", "max_depth", "contacts"} <= m[
+        "collision"
+    ].keys()
     assert {"min", "s", "with"} <= m["clearance"].keys()
     assert m["motion"]["e_source"] == "override"
 
@@ -118,11 +129,15 @@ def test_check_summarises_every_shipped_scenario(capsys):
 def test_hundred_thousand_obstacles_are_refused_not_crashed(tmp_path, capsys):
     # pymunk has been reported to crash with ~40k static shapes (pymunk issue #168): the
     # loader refuses the scenario with the limit stated, and nothing is written.
-    rows = ",\n".join(f'{{name = "o{k}", type = "circle", center = [{k}, 5], radius = 0.1}}'
-                      for k in range(100_000))
+    rows = ",\n".join(
+        f'{{name = "o{k}", type = "circle", center = [{k}, 5], radius = 0.1}}'
+        for k in range(100_000)
+    )
     path = tmp_path / "crowd.toml"
-    path.write_text(f"obstacles = [\n{rows}\n]\n\n[[movers]]\nname = \"m\"\n"
-                    'body = { type = "box", size = [1, 1] }\nposes = [[0, 0, 0], [1, 0, 0]]\n')
+    path.write_text(
+        f'obstacles = [\n{rows}\n]\n\n[[movers]]\nname = "m"\n'
+        'body = { type = "box", size = [1, 1] }\nposes = [[0, 0, 0], [1, 0, 0]]\n'
+    )
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err
@@ -160,10 +175,12 @@ def test_a_pole_met_during_refinement_names_the_file_and_mover(tmp_path, capsys)
     # W_y vanishes only in a window about 1e-5 wide that the loader's 1001-point check
     # steps over (weights found by bisection on the pole's edge); refinement finds it.
     path = tmp_path / "pole.toml"
-    path.write_text('[[movers]]\nname = "m"\nbody = { type = "box", size = [1, 0.1] }\n'
-                    "poses = [[0, 0, 0], [0, 10, 150]]\nweights = [1, 0.4689893005907897]\n"
-                    "e = 0.1\nsamples = 11\n\n[[obstacles]]\nname = \"o\"\ntype = \"circle\"\n"
-                    "center = [30, 30]\nradius = 1\n")
+    path.write_text(
+        '[[movers]]\nname = "m"\nbody = { type = "box", size = [1, 0.1] }\n'
+        "poses = [[0, 0, 0], [0, 10, 150]]\nweights = [1, 0.4689893005907897]\n"
+        'e = 0.1\nsamples = 11\n\n[[obstacles]]\nname = "o"\ntype = "circle"\n'
+        "center = [30, 30]\nradius = 1\n"
+    )
     assert main(["check", str(path)]) == 0
     capsys.readouterr()
     assert main(["run", str(path)]) == 2

@@ -16,8 +16,7 @@ DEG = np.pi / 180
 def _run(poses=None, weights=None, e=None):
     sc = sm.load_scenario(SCENARIOS / "two-posts.toml")
     m = sc.movers[0]
-    m = replace(m, poses=poses or m.poses, weights=weights or m.weights,
-                e=m.e if e is None else e)
+    m = replace(m, poses=poses or m.poses, weights=weights or m.weights, e=m.e if e is None else e)
     mr = sm.run_scenario(replace(sc, movers=(m,))).movers[0]
     return mr.collision.clearance.min, mr.swept.area
 
@@ -60,8 +59,9 @@ def test_slalom_keyframes_clear_where_the_bezier_and_bspline_hit():
     # the keyframe motion passes through its keyframes: 201 samples, keyframe i at 200i/7
     # is not a sample, so check the motion itself at s = i/7
     s = np.arange(8) / 7
-    np.testing.assert_allclose(through.motion.body_poses_at(s), sc.movers[0].poses_array,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        through.motion.body_poses_at(s), sc.movers[0].poses_array, atol=1e-12
+    )
 
 
 def test_u_turn_frames_start_hits_the_pillar_and_pair_clears_it():
@@ -70,8 +70,10 @@ def test_u_turn_frames_start_hits_the_pillar_and_pair_clears_it():
     # "pair" stays out (5.05) and clears it by 0.64. The [study] compares the two.
     sc = sm.load_scenario(SCENARIOS / "u-turn-frames.toml")
     assert sc.study.frames == ("start", "pair")
-    runs = {f: sm.run_scenario(sc, sm.Overrides(frame=f), measures=False).movers[0]
-            for f in sc.study.frames}
+    runs = {
+        f: sm.run_scenario(sc, sm.Overrides(frame=f), measures=False).movers[0]
+        for f in sc.study.frames
+    }
     start, pair = runs["start"], runs["pair"]
     assert start.collision.collided and not pair.collision.collided
     assert round(start.collision.clearance.min, 2) == -0.21
@@ -82,5 +84,4 @@ def test_u_turn_frames_start_hits_the_pillar_and_pair_clears_it():
     assert round(float(np.hypot(*pair.poses[mid, :2])), 2) == 5.05
     # both frames start and end on the end control poses
     for r in (start, pair):
-        np.testing.assert_allclose(r.poses[[0, -1]], sc.movers[0].poses_array[[0, -1]],
-                                   atol=1e-12)
+        np.testing.assert_allclose(r.poses[[0, -1]], sc.movers[0].poses_array[[0, -1]], atol=1e-12)

@@ -76,8 +76,9 @@ def write_outputs(outputs: dict) -> list[Path]:
         Naming the first path that could not be written; no new file is left and
         every old file is as it was.
     """
-    items = [(Path(p), d.encode("utf-8") if isinstance(d, str) else bytes(d))
-             for p, d in outputs.items()]
+    items = [
+        (Path(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in outputs.items()
+    ]
     for target, _ in items:
         _check_target(target)
     mode = 0o666 & ~_umask()
@@ -135,8 +136,7 @@ def _writable_ancestor(path: Path, what: str) -> None:
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():
-                raise OutputError(f"{what}: {parent} is not a directory, so {path} cannot be "
-                                  "made")
+                raise OutputError(f"{what}: {parent} is not a directory, so {path} cannot be made")
             if not os.access(parent, os.W_OK | os.X_OK):
                 raise OutputError(f"{what}: cannot write into {parent}")
             return

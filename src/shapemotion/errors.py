@@ -101,10 +101,21 @@ class DenominatorError(InputError):
         For B-spline motions, the knot span holding s.
     """
 
-    def __init__(self, component: str, level: int, pair: tuple[int, int], s: float,
-                 weight: float, span: int | None = None):
+    def __init__(
+        self,
+        component: str,
+        level: int,
+        pair: tuple[int, int],
+        s: float,
+        weight: float,
+        span: int | None = None,
+    ):
         self.component, self.level, self.pair, self.s, self.weight = (
-            component, level, pair, s, weight,
+            component,
+            level,
+            pair,
+            s,
+            weight,
         )
         self.span = span
         where = (

@@ -141,8 +141,7 @@ class _NoBar:
         pass
 
 
-def progress_bar(total: int, enabled: bool | None, *, desc: str, unit: str,
-                 leave: bool = True):
+def progress_bar(total: int, enabled: bool | None, *, desc: str, unit: str, leave: bool = True):
     """A tqdm bar on stderr, or a stand-in with the same methods that shows nothing.
 
     ``enabled`` None shows the bar only when stderr is a terminal. Make the bar
@@ -157,8 +156,7 @@ def progress_bar(total: int, enabled: bool | None, *, desc: str, unit: str,
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, file=sys.stderr, unit=unit, desc=desc, leave=leave,
-                dynamic_ncols=True)
+    return tqdm(total=total, file=sys.stderr, unit=unit, desc=desc, leave=leave, dynamic_ncols=True)
 
 
 # ------------------------------------------------------------------------ local processes
@@ -166,8 +164,14 @@ def progress_bar(total: int, enabled: bool | None, *, desc: str, unit: str,
 #: Modules a run needs loaded: imported once before fork, or by the forkserver. (The
 #: callers' own modules, study and optimize, come with the pickled task: this layer
 #: sits below them.)
-_PRELOAD = ("pymunk", "shapely", "shapemotion.pipeline", "shapemotion.sim",
-            "shapemotion.measure", "shapemotion.report")
+_PRELOAD = (
+    "pymunk",
+    "shapely",
+    "shapemotion.pipeline",
+    "shapemotion.sim",
+    "shapemotion.measure",
+    "shapemotion.report",
+)
 
 
 def _preload() -> None:
@@ -230,8 +234,9 @@ def _call_shared(func, item):
 def _pool(workers: int, shared=None):
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(),
-                               initializer=_init_worker, initargs=(shared,))
+    return ProcessPoolExecutor(
+        max_workers=workers, mp_context=_mp_context(), initializer=_init_worker, initargs=(shared,)
+    )
 
 
 def _abandon(executor) -> None:
@@ -314,17 +319,20 @@ def _connect(distributed, address: str):
         except RuntimeError:  # no loop in this thread (the CLI): probe first
             asyncio.run(_probe(address))
     except (ValueError, TypeError) as exc:
-        raise InputError(f"dask: not a usable scheduler address: {address!r}: "
-                         f"{_one_line(exc)} (expected e.g. tcp://127.0.0.1:8786)") from None
+        raise InputError(
+            f"dask: not a usable scheduler address: {address!r}: "
+            f"{_one_line(exc)} (expected e.g. tcp://127.0.0.1:8786)"
+        ) from None
     except (OSError, TimeoutError) as exc:
-        raise InputError(f"dask: cannot connect to {address!r} within "
-                         f"{CONNECT_TIMEOUT_S} s: {_one_line(exc)}") from None
+        raise InputError(
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
+        ) from None
     try:
-        client = distributed.Client(address, set_as_default=False,
-                                    timeout=f"{CONNECT_TIMEOUT_S}s")
+        client = distributed.Client(address, set_as_default=False, timeout=f"{CONNECT_TIMEOUT_S}s")
     except (OSError, TimeoutError, ValueError) as exc:  # the scheduler went away meanwhile
-        raise InputError(f"dask: cannot connect to {address!r} within "
-                         f"{CONNECT_TIMEOUT_S} s: {_one_line(exc)}") from None
+        raise InputError(
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
+        ) from None
     return client
 
 
@@ -346,8 +354,7 @@ def dask_client(dask) -> Iterator:
         yield dask
         return
     if not isinstance(dask, str):
-        raise TypeError(f"dask: expected an address string or a distributed.Client, "
-                        f"got {dask!r}")
+        raise TypeError(f"dask: expected an address string or a distributed.Client, got {dask!r}")
     client = _connect(distributed, dask)
     try:
         yield client
@@ -387,8 +394,9 @@ def _pool_unordered(func, shared, items, workers) -> Iterator[tuple[int, object]
             raise
 
 
-def run_unordered(func: Callable, items: Iterable, *, shared=None, workers: int = 1,
-                  dask=None) -> Iterator[tuple[int, object]]:
+def run_unordered(
+    func: Callable, items: Iterable, *, shared=None, workers: int = 1, dask=None
+) -> Iterator[tuple[int, object]]:
     """Yield ``(index, func(shared, item))`` for every item as it finishes.
 
     ``workers`` 1 runs in this process, in order; more starts that many local
@@ -443,6 +451,7 @@ def executor_map(workers: int | None = None, dask=None) -> Iterator[Callable]:
         if workers is not None:
             raise InputError("workers: not used with --dask (the cluster has its own workers)")
         with dask_client(dask) as client:
+
             def dask_map(func, iterable):
                 futures = client.map(func, list(iterable), pure=False)
                 try:
@@ -457,6 +466,7 @@ def executor_map(workers: int | None = None, dask=None) -> Iterator[Callable]:
     if n == 1:
         yield _serial_map
         return
+
     def pool_map(func, iterable):
         items = list(iterable)
         chunk = max(1, math.ceil(len(items) / (4 * n)))

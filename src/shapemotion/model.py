@@ -55,56 +55,60 @@ OBJECTIVES = ("swept_area", "object_norm_length", "path_length", "swept_overlap_
 #: public functions and the CLI all read them from here. pymunk has been reported to
 #: crash with tens of thousands of static shapes (pymunk issue #168), so obstacle and
 #: piece counts are capped well below that.
-LIMITS = MappingProxyType({
-    "samples": 100_000,  # per mover
-    "vertices": 10_000,  # per polygon
-    "control_poses": 64,  # per mover (degree <= 63)
-    "movers": 64,
-    "obstacles": 20_000,
-    "props": 1_000,
-    "convex_pieces": 30_000,  # all static pieces in one space
-    "steps": 1_000_000,
-    "segments": 4_096,  # ellipse polygon segments
-    "abs_value": 1e9,  # magnitude of any coordinate, length or weight
-    "abs_angle_deg": 1e6,  # magnitude of any angle, in degrees
-    "weight_ratio": 1e4,  # largest / smallest weight of one motion
-    "min_tolerance": 1e-9,  # relative collision tolerance, lower end
-    "file_bytes": 64 * 1024 * 1024,
-    "name_chars": 100,
-    "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
-    "study_values": 64,  # values of one [study] key (e values, weight lists)
-    "budget": 1_000_000,  # optimiser evaluations
-    "frames": 5_000,  # GIF frames
-    "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
-    "pixels": 4_096,  # each side of a rendered image
-    "dpi": (10, 1_200),
-})
+LIMITS = MappingProxyType(
+    {
+        "samples": 100_000,  # per mover
+        "vertices": 10_000,  # per polygon
+        "control_poses": 64,  # per mover (degree <= 63)
+        "movers": 64,
+        "obstacles": 20_000,
+        "props": 1_000,
+        "convex_pieces": 30_000,  # all static pieces in one space
+        "steps": 1_000_000,
+        "segments": 4_096,  # ellipse polygon segments
+        "abs_value": 1e9,  # magnitude of any coordinate, length or weight
+        "abs_angle_deg": 1e6,  # magnitude of any angle, in degrees
+        "weight_ratio": 1e4,  # largest / smallest weight of one motion
+        "min_tolerance": 1e-9,  # relative collision tolerance, lower end
+        "file_bytes": 64 * 1024 * 1024,
+        "name_chars": 100,
+        "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
+        "study_values": 64,  # values of one [study] key (e values, weight lists)
+        "budget": 1_000_000,  # optimiser evaluations
+        "frames": 5_000,  # GIF frames
+        "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
+        "pixels": 4_096,  # each side of a rendered image
+        "dpi": (10, 1_200),
+    }
+)
 
 #: Defaults and domain constants, in model units (angles in radians).
-DEFAULTS = MappingProxyType({
-    "samples": 101,
-    "frame": "start",
-    "segments": 64,  # polygon segments of an ellipse body or obstacle
-    "prop_mass": 1.0,
-    "prop_friction": 0.6,
-    "prop_elasticity": 0.0,
-    "duration": 4.0,
-    "tolerance": 1e-3,
-    "gravity": (0.0, 0.0),
-    "objective": "swept_area",
-    "clearance": 0.0,
-    "budget": 200,
-    "seed": 0,
-    "weight_range": (0.1, 10.0),  # optimiser range of a free weight
-    #: s values at which a motion's denominators are checked before a run (at least;
-    #: more where the mover has more samples). The CLI's `motion` command uses the same.
-    "denominator_samples": 1001,
-    "gif_frames": 120,
-    "gif_fps": 30,
-    "gif_size": (600, 600),
-    "png_size": (900, 700),
-    "dpi": 100,
-})
+DEFAULTS = MappingProxyType(
+    {
+        "samples": 101,
+        "frame": "start",
+        "segments": 64,  # polygon segments of an ellipse body or obstacle
+        "prop_mass": 1.0,
+        "prop_friction": 0.6,
+        "prop_elasticity": 0.0,
+        "duration": 4.0,
+        "tolerance": 1e-3,
+        "gravity": (0.0, 0.0),
+        "objective": "swept_area",
+        "clearance": 0.0,
+        "budget": 200,
+        "seed": 0,
+        "weight_range": (0.1, 10.0),  # optimiser range of a free weight
+        #: s values at which a motion's denominators are checked before a run (at least;
+        #: more where the mover has more samples). The CLI's `motion` command uses the same.
+        "denominator_samples": 1001,
+        "gif_frames": 120,
+        "gif_fps": 30,
+        "gif_size": (600, 600),
+        "png_size": (900, 700),
+        "dpi": 100,
+    }
+)
 
 #: Smallest relative collision tolerance (kept as a name: imported widely).
 MIN_TOLERANCE = LIMITS["min_tolerance"]

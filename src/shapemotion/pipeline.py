@@ -79,9 +79,16 @@ def body_info(shape) -> BodyInfo:
     """
     frame = geometry.body_frame(shape)
     ell = frame.ellipse
-    return BodyInfo(area=float(ell.area), a=float(ell.a), b=float(ell.b), e=float(ell.e),
-                    offset=tuple(float(v) for v in np.asarray(ell.offset, dtype=np.float64)),
-                    outline=frame.outline, pieces=frame.pieces, r_max=frame.r_max)
+    return BodyInfo(
+        area=float(ell.area),
+        a=float(ell.a),
+        b=float(ell.b),
+        e=float(ell.e),
+        offset=tuple(float(v) for v in np.asarray(ell.offset, dtype=np.float64)),
+        outline=frame.outline,
+        pieces=frame.pieces,
+        r_max=frame.r_max,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,8 +132,15 @@ class MotionSpec:
 
     def _evaluate(self, s, *, e: float, order: int = 0) -> np.ndarray:
         settings = motion_settings(self.kind, self.weights, self.spline_degree, self.knots)
-        return motion_poses(self.kind, self.control, np.atleast_1d(s), e=e, frame=self.frame,
-                            order=order, **settings)
+        return motion_poses(
+            self.kind,
+            self.control,
+            np.atleast_1d(s),
+            e=e,
+            frame=self.frame,
+            order=order,
+            **settings,
+        )
 
     def poses_at(self, s) -> np.ndarray:
         """Principal-frame poses at s, shape (K, 3)."""
@@ -213,16 +227,16 @@ def _check_overrides(scenario: Scenario, o: Overrides) -> None:
     if o.e is not None:
         check_e(o.e, "overrides.e")
     if o.frame is not None and o.frame not in FRAMES:
-        raise InputError(f"overrides.frame: must be one of {', '.join(FRAMES)}, "
-                         f"got {o.frame!r}")
+        raise InputError(f"overrides.frame: must be one of {', '.join(FRAMES)}, got {o.frame!r}")
     if o.samples is not None and not 2 <= o.samples <= LIMITS["samples"]:
-        raise InputError(f"overrides.samples: must be in [2, {LIMITS['samples']}], "
-                         f"got {o.samples}")
+        raise InputError(f"overrides.samples: must be in [2, {LIMITS['samples']}], got {o.samples}")
     if o.tolerance is not None and not (
         np.isfinite(o.tolerance) and MIN_TOLERANCE <= o.tolerance < 1
     ):
-        raise InputError(f"overrides.tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative "
-                         f"to the mover's size), got {o.tolerance}")
+        raise InputError(
+            f"overrides.tolerance: must be in [{MIN_TOLERANCE:g}, 1) (relative "
+            f"to the mover's size), got {o.tolerance}"
+        )
 
 
 def _override_mover(m: Mover, o: Overrides) -> Mover:
@@ -238,11 +252,15 @@ def _override_mover(m: Mover, o: Overrides) -> Mover:
         changes["frame"] = o.frame
     if o.weights is not None:
         if m.motion == "through":
-            raise InputError(f'overrides.weights: mover {m.name!r} has motion "through", '
-                             f"which has no weights (its poses are keyframes)")
+            raise InputError(
+                f'overrides.weights: mover {m.name!r} has motion "through", '
+                f"which has no weights (its poses are keyframes)"
+            )
         if len(o.weights) != len(m.poses):
-            raise InputError(f"overrides.weights: mover {m.name!r} has {len(m.poses)} "
-                             f"control poses, got {len(o.weights)} weights")
+            raise InputError(
+                f"overrides.weights: mover {m.name!r} has {len(m.poses)} "
+                f"control poses, got {len(o.weights)} weights"
+            )
         check_weights(o.weights, len(m.poses), "overrides.weights")
         changes["weights"] = tuple(float(w) for w in o.weights)
     return replace(m, **changes)
@@ -256,11 +274,19 @@ def prepare_mover(mover: Mover, e_source: str | None = None) -> PreparedMover:
     """
     body = body_info(mover.body)
     control = compose(mover.poses_array, np.asarray(body.offset))
-    e, source = ((body.e, "body") if mover.e is None
-                 else (float(mover.e), e_source or "file"))
-    motion = MotionSpec(control=control, e=e, e_source=source, weights=tuple(mover.weights),
-                        frame=mover.frame, samples=int(mover.samples), offset=body.offset,
-                        kind=mover.motion, spline_degree=mover.degree, knots=mover.knots)
+    e, source = (body.e, "body") if mover.e is None else (float(mover.e), e_source or "file")
+    motion = MotionSpec(
+        control=control,
+        e=e,
+        e_source=source,
+        weights=tuple(mover.weights),
+        frame=mover.frame,
+        samples=int(mover.samples),
+        offset=body.offset,
+        kind=mover.motion,
+        spline_degree=mover.degree,
+        knots=mover.knots,
+    )
     return PreparedMover(name=mover.name, body=body, motion=motion)
 
 
@@ -310,8 +336,9 @@ class RunResult:
         return any(m.collision.collided for m in self.movers)
 
 
-def _peak(f, s: np.ndarray, rtol: float = 0.0, *, values: np.ndarray | None = None,
-          xatol: float = 1e-12) -> tuple[float, float]:
+def _peak(
+    f, s: np.ndarray, rtol: float = 0.0, *, values: np.ndarray | None = None, xatol: float = 1e-12
+) -> tuple[float, float]:
     """The largest value of ``f`` (vectorised over s) on [0, 1], and its s.
 
     The grid ``s`` finds the peak's cell pair; scipy's bounded scalar search refines it
@@ -325,8 +352,12 @@ def _peak(f, s: np.ndarray, rtol: float = 0.0, *, values: np.ndarray | None = No
     g = f(s) if values is None else values
     k = int(np.argmax(g >= g.max() - rtol * abs(g.max())))
     lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
-    found = minimize_scalar(lambda x: -f(np.atleast_1d(x))[0], bounds=(lo, hi),
-                            method="bounded", options={"xatol": xatol})
+    found = minimize_scalar(
+        lambda x: -f(np.atleast_1d(x))[0],
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": xatol},
+    )
     if -found.fun > g[k] + rtol * abs(g[k]):
         return float(-found.fun), float(found.x)
     return float(g[k]), float(s[k])
@@ -337,6 +368,7 @@ def _deviation_from_bezier(motion: MotionSpec) -> tuple[float, float]:
 
     On a 2049-point grid, refined by :func:`_peak`.
     """
+
     def gap(sv):
         return np.hypot(*(motion.poses_at(sv)[:, :2] - motion.bezier_at(sv)[:, :2]).T)
 
@@ -444,10 +476,8 @@ def _overlap(swept, region, obstacles, bounds) -> float:
     if not len(obstacles):
         return 0.0
     x0, y0, x1, y1 = region.geometry.bounds
-    near = ((bounds[:, 0] <= x1) & (bounds[:, 2] >= x0)
-            & (bounds[:, 1] <= y1) & (bounds[:, 3] >= y0))
-    geoms = [swept.obstacle_geometry(o.shape)
-             for o, k in zip(obstacles, near, strict=True) if k]
+    near = (bounds[:, 0] <= x1) & (bounds[:, 2] >= x0) & (bounds[:, 1] <= y1) & (bounds[:, 3] >= y0)
+    geoms = [swept.obstacle_geometry(o.shape) for o, k in zip(obstacles, near, strict=True) if k]
     return swept.swept_overlap_area(region, geoms) if geoms else 0.0
 
 
@@ -458,13 +488,17 @@ def _motion_error(sc: Scenario, exc: DenominatorError):
             prepare_mover(m).motion.poses_at(np.array([exc.s]))
         except DenominatorError:
             field = "poses" if m.motion == "through" else "weights"
-            return ScenarioError(sc.source or "<scenario>", f"movers[{i}].{field}",
-                                 exc.message)
+            return ScenarioError(sc.source or "<scenario>", f"movers[{i}].{field}", exc.message)
     return exc
 
 
-def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
-                 measures: bool = True, swept_rtol: float = 1e-3) -> RunResult:
+def run_scenario(
+    scenario: Scenario,
+    overrides: Overrides | None = None,
+    *,
+    measures: bool = True,
+    swept_rtol: float = 1e-3,
+) -> RunResult:
     """Play a scenario back and measure it.
 
     Parameters
@@ -490,8 +524,10 @@ def run_scenario(scenario: Scenario, overrides: Overrides | None = None, *,
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
     overridden = overrides.e is not None
-    prepared = [prepare_mover(m, "override" if overridden and overrides.mover in (None, m.name)
-                              else None) for m in sc.movers]
+    prepared = [
+        prepare_mover(m, "override" if overridden and overrides.mover in (None, m.name) else None)
+        for m in sc.movers
+    ]
     try:
         return _run(sc, overrides, prepared, measures, swept_rtol)
     except DenominatorError as exc:
@@ -505,8 +541,7 @@ def _enclosure(m: MotionSpec):
 
     extra = {"degree": m.degree, "knots": m.knots} if m.kind == "bspline" else {}
     weights = None if m.kind == "through" else m.weights
-    return motion_enclosure(m.kind, m.control, e=m.e, weights=weights, frame=m.frame,
-                            **extra)
+    return motion_enclosure(m.kind, m.control, e=m.e, weights=weights, frame=m.frame, **extra)
 
 
 def _speed_bound(enc):
@@ -518,26 +553,34 @@ def _speed_bound(enc):
 
 def _swept(swept, p: PreparedMover, enc, rtol: float):
     """The swept region with its proven bracket; the estimate must lie inside it."""
-    region = swept.swept_region(p.body.outline, p.motion.poses_at, bracket=enc,
-                                bracket_rtol=rtol)
+    region = swept.swept_region(p.body.outline, p.motion.poses_at, bracket=enc, bracket_rtol=rtol)
     lower, upper = region.area_bounds
     if not lower <= region.area <= upper:  # both come from the same chord regions
-        raise RuntimeError(f"mover {p.name!r}: swept area {region.area!r} outside its proven "
-                           f"bracket [{lower!r}, {upper!r}]")
+        raise RuntimeError(
+            f"mover {p.name!r}: swept area {region.area!r} outside its proven "
+            f"bracket [{lower!r}, {upper!r}]"
+        )
     return region
 
 
-def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool,
-         swept_rtol: float = 1e-3) -> RunResult:
+def _run(
+    sc: Scenario, overrides: Overrides, prepared, measures: bool, swept_rtol: float = 1e-3
+) -> RunResult:
     from shapemotion import measure as swept
     from shapemotion import sim as playback
 
     encs = [p.motion.enclosure for p in prepared]
     tracks = [
-        playback.Track(name=p.name, pieces=p.body.pieces, r_max=p.body.r_max,
-                       poses_at=p.motion.poses_at, samples=p.motion.samples,
-                       tolerance=sc.playback.tolerance * p.body.size,
-                       speed_bound=_speed_bound(enc), velocity_at=p.motion.velocity_at)
+        playback.Track(
+            name=p.name,
+            pieces=p.body.pieces,
+            r_max=p.body.r_max,
+            poses_at=p.motion.poses_at,
+            samples=p.motion.samples,
+            tolerance=sc.playback.tolerance * p.body.size,
+            speed_bound=_speed_bound(enc),
+            velocity_at=p.motion.velocity_at,
+        )
         for p, enc in zip(prepared, encs, strict=True)
     ]
     prop_s: list[float] = []
@@ -547,11 +590,15 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool,
         prop_s.append(s_k)
         prop_poses.append([(b.position.x, b.position.y, b.angle) for b in scene.props])
 
-    played = playback.play(tracks, sc.obstacles, sc.props, sc.playback,
-                           observer=record if sc.props else None)
+    played = playback.play(
+        tracks, sc.obstacles, sc.props, sc.playback, observer=record if sc.props else None
+    )
     prop_paths = _prop_paths(prop_s, prop_poses)
-    bounds = (np.array([geometry.shape_bounds(o.shape)[:4] for o in sc.obstacles])
-              if sc.obstacles else np.zeros((0, 4)))
+    bounds = (
+        np.array([geometry.shape_bounds(o.shape)[:4] for o in sc.obstacles])
+        if sc.obstacles
+        else np.zeros((0, 4))
+    )
     results = []
     for p, coll, enc in zip(prepared, played.movers, encs, strict=True):
         m = p.motion
@@ -566,11 +613,28 @@ def _run(sc: Scenario, overrides: Overrides, prepared, measures: bool,
         )
         dev, dev_s = _deviation_from_bezier(m)
         peaks = peak_speeds(m, p.body.outline, sc.playback.duration)
-        results.append(MoverResult(
-            name=p.name, body=p.body, motion=m, s=s, poses=m.body_poses_at(s), collision=coll,
-            swept=region, swept_overlap_area=overlap, path_length=plen,
-            object_norm_length=olen, deviation_from_bezier=dev, deviation_s=dev_s,
-            peaks=peaks,
-        ))
-    return RunResult(scenario=sc, overrides=overrides, movers=tuple(results),
-                     props=tuple(played.props), steps=played.steps, prop_paths=prop_paths)
+        results.append(
+            MoverResult(
+                name=p.name,
+                body=p.body,
+                motion=m,
+                s=s,
+                poses=m.body_poses_at(s),
+                collision=coll,
+                swept=region,
+                swept_overlap_area=overlap,
+                path_length=plen,
+                object_norm_length=olen,
+                deviation_from_bezier=dev,
+                deviation_s=dev_s,
+                peaks=peaks,
+            )
+        )
+    return RunResult(
+        scenario=sc,
+        overrides=overrides,
+        movers=tuple(results),
+        props=tuple(played.props),
+        steps=played.steps,
+        prop_paths=prop_paths,
+    )

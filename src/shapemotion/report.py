@@ -51,8 +51,10 @@ def _peaks(peaks) -> dict:
         return {}
     return {
         "peak_speed": {"value": json_float(peaks.speed), "s": json_float(peaks.speed_s)},
-        "peak_angular_speed": {"value_deg": json_float(peaks.angular_speed_deg),
-                               "s": json_float(peaks.angular_speed_s)},
+        "peak_angular_speed": {
+            "value_deg": json_float(peaks.angular_speed_deg),
+            "s": json_float(peaks.angular_speed_s),
+        },
     }
 
 
@@ -93,8 +95,11 @@ def mover_to_dict(m) -> dict:
         },
         "swept_area": json_float(m.swept.area) if m.swept is not None else None,
         "swept_area_error_bound": json_float(m.swept.error_bound) if m.swept is not None else None,
-        "swept_area_bounds": (None if m.swept is None or m.swept.area_bounds is None
-                              else [json_float(v) for v in m.swept.area_bounds]),
+        "swept_area_bounds": (
+            None
+            if m.swept is None or m.swept.area_bounds is None
+            else [json_float(v) for v in m.swept.area_bounds]
+        ),
         "swept_overlap_area": json_float(m.swept_overlap_area),
         "clearance": {"min": json_float(clr.min), "s": json_float(clr.s), "with": clr.with_},
         "path_length": json_float(m.path_length),

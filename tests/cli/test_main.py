@@ -88,10 +88,12 @@ def test_format_none_is_silent_and_text_is_the_default_without_out(capsys, tmp_p
 
 def test_check_names_shape_types_as_the_file_does(capsys, tmp_path):
     f = tmp_path / "p.toml"
-    f.write_text('[[movers]]\nname = "m"\nbody = { type = "box", size = [1, 1] }\n'
-                 'poses = [[0, 0, 0], [5, 0, 0]]\n'
-                 '[[obstacles]]\nname = "tri"\ntype = "polygon"\n'
-                 'vertices = [[2, 2], [3, 2], [2, 3]]\n')
+    f.write_text(
+        '[[movers]]\nname = "m"\nbody = { type = "box", size = [1, 1] }\n'
+        "poses = [[0, 0, 0], [5, 0, 0]]\n"
+        '[[obstacles]]\nname = "tri"\ntype = "polygon"\n'
+        "vertices = [[2, 2], [3, 2], [2, 3]]\n"
+    )
     assert main(["check", str(f)]) == 0
     out = capsys.readouterr().out
     assert "obstacle tri: polygon\n" in out and "polygonshape" not in out

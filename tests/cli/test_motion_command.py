@@ -8,8 +8,22 @@ from shapemotion.cli import main
 
 
 def test_motion_csv_matches_the_library(capsys):
-    assert main(["motion", "--poses", "2,4,0;8,15,-30;20,10,-60", "--e", "0.1",
-                 "--weights", "1,5,1", "--samples", "7"]) == 0
+    assert (
+        main(
+            [
+                "motion",
+                "--poses",
+                "2,4,0;8,15,-30;20,10,-60",
+                "--e",
+                "0.1",
+                "--weights",
+                "1,5,1",
+                "--samples",
+                "7",
+            ]
+        )
+        == 0
+    )
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0] == "s,x,y,theta_deg"
     got = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
@@ -20,8 +34,12 @@ def test_motion_csv_matches_the_library(capsys):
 
 
 def test_motion_json(capsys):
-    assert main(["motion", "--poses", "0,0,0;10,0,90", "--e", "1", "--samples", "3",
-                 "--format", "json"]) == 0
+    assert (
+        main(
+            ["motion", "--poses", "0,0,0;10,0,90", "--e", "1", "--samples", "3", "--format", "json"]
+        )
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
     # e = 1 is the straight line: the middle sample sits at x = 5 with theta = 45°.
     mid = data["poses"][1]
@@ -34,12 +52,26 @@ def test_motion_json(capsys):
         (["motion", "--poses", "0,0,0;1,1,1", "--e", "1.5"], "--e: must be in (0, 1]"),
         (["motion", "--poses", "0,0,0;1,1", "--e", "0.5"], "--poses[1]: expected x,y,theta_deg"),
         (["motion", "--poses", "0,0,0", "--e", "0.5"], "need at least 2 poses"),
-        (["motion", "--poses", "0,0,0;1,1,1", "--e", "0.5", "--weights", "1,0"],
-         "--weights[1]: must be > 0, got 0"),
+        (
+            ["motion", "--poses", "0,0,0;1,1,1", "--e", "0.5", "--weights", "1,0"],
+            "--weights[1]: must be > 0, got 0",
+        ),
         (["motion", "--poses", "0,0,0;1,1,nan", "--e", "0.5"], "must be finite"),
         (["motion", "--poses", "0,0,0;1,1,1", "--e", "zz"], "invalid float value: 'zz'"),
-        (["motion", "--poses", "0,0,0;10,10,150", "--e", "0.1", "--weights", "1,0.25",
-          "--samples", "101"], "control poses 0 and 1 at level 1"),
+        (
+            [
+                "motion",
+                "--poses",
+                "0,0,0;10,10,150",
+                "--e",
+                "0.1",
+                "--weights",
+                "1,0.25",
+                "--samples",
+                "101",
+            ],
+            "control poses 0 and 1 at level 1",
+        ),
         (["nope"], "invalid choice"),
     ],
 )
@@ -60,8 +92,22 @@ def test_help_and_version(capsys):
 def test_motion_finds_a_pole_between_printed_samples(capsys):
     # θ12 = 150°, e = 0.1, weights (1, 0.468): W_y < 0 only for s in about [0.713, 0.758],
     # between the 11 printed samples; the dense check still refuses the motion.
-    assert main(["motion", "--poses", "0,0,0;0,10,150", "--e", "0.1", "--weights", "1,0.468",
-                 "--samples", "11"]) == 2
+    assert (
+        main(
+            [
+                "motion",
+                "--poses",
+                "0,0,0;0,10,150",
+                "--e",
+                "0.1",
+                "--weights",
+                "1,0.468",
+                "--samples",
+                "11",
+            ]
+        )
+        == 2
+    )
     assert "vanishes" in capsys.readouterr().err
 
 
@@ -74,8 +120,7 @@ def test_motion_weight_lists_are_checked(weights, capsys):
 def test_motion_json_prints_numbers_at_their_precision(capsys):
     # 11 samples: s = 0.3 exactly (linspace gives 0.30000000000000004), and the end
     # angle -60° (not -59.99999999999999 from the radian round trip).
-    assert main(["motion", "--poses", "2,4,0;20,10,-60", "--e", "0.1", "--format",
-                 "json"]) == 0
+    assert main(["motion", "--poses", "2,4,0;20,10,-60", "--e", "0.1", "--format", "json"]) == 0
     poses = json.loads(capsys.readouterr().out)["poses"]
     assert [p["s"] for p in poses] == [i / 10 for i in range(11)]
     assert poses[3]["s"] == 0.3 and poses[-1]["theta_deg"] == -60.0
@@ -99,27 +144,46 @@ def test_motion_kind_bspline_with_bezier_knots_is_the_bezier(capsys):
     args = ["motion", "--poses", _FOUR, "--e", "0.3", "--samples", "9", "--frame", "pair"]
     assert main(args) == 0
     bezier = _csv(capsys)
-    assert main([*args, "--kind", "bspline", "--degree", "3", "--knots",
-                 "0,0,0,0,1,1,1,1"]) == 0
+    assert main([*args, "--kind", "bspline", "--degree", "3", "--knots", "0,0,0,0,1,1,1,1"]) == 0
     np.testing.assert_allclose(_csv(capsys), bezier, rtol=1e-9, atol=1e-9)
 
 
 def test_motion_kind_through_passes_the_keyframes(capsys):
     # Four keyframes at s = 0, 1/3, 2/3, 1: samples 0, 3, 6, 9 of 10 are the keyframes.
-    assert main(["motion", "--poses", _FOUR, "--e", "0.2", "--samples", "10",
-                 "--kind", "through"]) == 0
+    assert (
+        main(["motion", "--poses", _FOUR, "--e", "0.2", "--samples", "10", "--kind", "through"])
+        == 0
+    )
     got = _csv(capsys)[[0, 3, 6, 9]]
     np.testing.assert_allclose(got[:, 1:3], _FOUR_RAD[:, :2], atol=1e-9)
     np.testing.assert_allclose(got[:, 3], [0, 20, 40, 60], atol=1e-9)
 
 
 def test_motion_json_names_the_kind_degree_and_knots(capsys):
-    assert main(["motion", "--poses", _FOUR, "--e", "0.5", "--samples", "2", "--kind",
-                 "bspline", "--degree", "2", "--knots", "0,0,0,0.25,1,1,1",
-                 "--format", "json"]) == 0
+    assert (
+        main(
+            [
+                "motion",
+                "--poses",
+                _FOUR,
+                "--e",
+                "0.5",
+                "--samples",
+                "2",
+                "--kind",
+                "bspline",
+                "--degree",
+                "2",
+                "--knots",
+                "0,0,0,0.25,1,1,1",
+                "--format",
+                "json",
+            ]
+        )
+        == 0
+    )
     data = json.loads(capsys.readouterr().out)
-    assert (data["kind"], data["degree"], data["knots"]) == ("bspline", 2,
-                                                             [0, 0, 0, 0.25, 1, 1, 1])
+    assert (data["kind"], data["degree"], data["knots"]) == ("bspline", 2, [0, 0, 0, 0.25, 1, 1, 1])
 
 
 @pytest.mark.parametrize(
@@ -144,8 +208,26 @@ def test_motion_kind_bad_input(extra, fragment, capsys):
 def test_motion_bspline_pole_between_printed_samples(capsys):
     # The pole of test_motion_finds_a_pole_between_printed_samples's two-pose motion
     # (W crosses zero near s = 0.4) is found for a degree-1 B-spline too, with 3 samples.
-    assert main(["motion", "--poses", "0,0,0;10,10,150", "--e", "0.1", "--weights",
-                 "1,0.25", "--samples", "3", "--kind", "bspline", "--degree", "1"]) == 2
+    assert (
+        main(
+            [
+                "motion",
+                "--poses",
+                "0,0,0;10,10,150",
+                "--e",
+                "0.1",
+                "--weights",
+                "1,0.25",
+                "--samples",
+                "3",
+                "--kind",
+                "bspline",
+                "--degree",
+                "1",
+            ]
+        )
+        == 2
+    )
     assert "vanishes" in capsys.readouterr().err
 
 
@@ -156,7 +238,9 @@ def test_check_prints_the_kind(tmp_path, capsys):
         f'[[movers]]\nname = "a"\n{body}poses = [[0, 0, 0], [4, 2, 20], [8, 0, 40], '
         '[12, 2, 60], [16, 0, 80]]\nmotion = "bspline"\ndegree = 2\n'
         f'[[movers]]\nname = "b"\n{body}poses = [[0, 9, 0], [4, 9, 20], [8, 9, 40]]\n'
-        'motion = "through"\n', encoding="utf-8")
+        'motion = "through"\n',
+        encoding="utf-8",
+    )
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
     assert "motion bspline degree 2, knots clamped uniform" in out
@@ -171,6 +255,8 @@ def test_run_and_render_a_keyframe_scenario(tmp_path, capsys):
     assert mover["motion"]["kind"] == "through" and mover["motion"]["degree"] == 3
     assert mover["peak_speed"]["value"] > 0 and 0 <= mover["peak_angular_speed"]["s"] <= 1
     out = tmp_path / "u.png"
-    assert main(["render", str(SCENARIOS / "u-turn-frames.toml"), "-o", str(out),
-                 "--frame", "start"]) == 0
+    assert (
+        main(["render", str(SCENARIOS / "u-turn-frames.toml"), "-o", str(out), "--frame", "start"])
+        == 0
+    )
     assert out.read_bytes()[:4] == b"\x89PNG"

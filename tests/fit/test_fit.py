@@ -12,9 +12,13 @@ from shapemotion.motion import bspline, casteljau, shape_distance
 
 
 def _control(rng, count, turn=0.6):
-    return np.column_stack([np.cumsum(rng.uniform(0.5, 2.0, count)),
-                            rng.uniform(-1.5, 1.5, count),
-                            np.cumsum(rng.uniform(-turn, turn, count))])
+    return np.column_stack(
+        [
+            np.cumsum(rng.uniform(0.5, 2.0, count)),
+            rng.uniform(-1.5, 1.5, count),
+            np.cumsum(rng.uniform(-turn, turn, count)),
+        ]
+    )
 
 
 def _knots(rng, count, degree):
@@ -34,9 +38,19 @@ def test_recovers_a_known_bspline_with_its_weights_at_the_true_parameters(seed, 
     w = rng.uniform(0.6, 1.6, count)
     s = np.r_[0.0, np.sort(rng.uniform(0, 1, 38)), 1.0]
     poses = bspline(ctrl, s, e=e, weights=w, degree=degree, knots=knots, frame=frame)
-    res = fit_motion(poses, a=2.0, b=2.0 * e, controls=count, degree=degree, knots=knots,
-                     frame=frame, parametrize="given", params=s, fit_weights=True,
-                     compare=False)
+    res = fit_motion(
+        poses,
+        a=2.0,
+        b=2.0 * e,
+        controls=count,
+        degree=degree,
+        knots=knots,
+        frame=frame,
+        parametrize="given",
+        params=s,
+        fit_weights=True,
+        compare=False,
+    )
     assert res.rms_norm < 1e-8
     # the motion is recovered; so are its control data, weights up to a common factor
     np.testing.assert_allclose(res.control, ctrl, atol=1e-7)
@@ -55,8 +69,7 @@ def test_recovers_with_objectnorm_parameters_refined_to_the_foot_points(seed):
     knots = np.r_[np.zeros(4), np.linspace(0, 1, count - 2)[1:-1], np.ones(4)]
     s = np.linspace(0, 1, 30)
     poses = bspline(ctrl, s, e=e, weights=w, degree=degree, knots=knots)
-    res = fit_motion(poses, a=2.0, b=2.0 * e, controls=count, knots=knots, weights=w,
-                     compare=False)
+    res = fit_motion(poses, a=2.0, b=2.0 * e, controls=count, knots=knots, weights=w, compare=False)
     assert res.rms_norm < 1e-8
     np.testing.assert_allclose(res.params, s, atol=1e-7)
 
@@ -66,8 +79,9 @@ def test_recovers_a_bezier_motion():
     ctrl = _control(rng, 5)
     s = np.linspace(0, 1, 25)
     poses = casteljau(ctrl, s, e=0.2)
-    res = fit_motion(poses, a=3.0, b=0.6, kind="bezier", controls=5, parametrize="given",
-                     params=s, compare=False)
+    res = fit_motion(
+        poses, a=3.0, b=0.6, kind="bezier", controls=5, parametrize="given", params=s, compare=False
+    )
     assert res.degree == 4 and res.rms_norm < 1e-8
     np.testing.assert_allclose(res.poses_at(s), poses, atol=1e-8)
 
@@ -90,9 +104,20 @@ def test_at_e1_the_xytheta_fit_is_scipys_linear_least_squares_spline():
     s, knots, count, degree, poses = _lsq_case()
     poses[:, 2] += np.random.default_rng(0).normal(0, 0.3, poses.shape[0])
     ref = make_lsq_spline(s, poses, knots, k=degree)
-    res = fit_motion(poses, a=1.0, b=1.0, e=1.0, controls=count, degree=degree, knots=knots,
-                     parametrize="given", params=s, free_ends=True, metric="xytheta",
-                     compare=False)
+    res = fit_motion(
+        poses,
+        a=1.0,
+        b=1.0,
+        e=1.0,
+        controls=count,
+        degree=degree,
+        knots=knots,
+        parametrize="given",
+        params=s,
+        free_ends=True,
+        metric="xytheta",
+        compare=False,
+    )
     np.testing.assert_allclose(res.control, ref.c, rtol=0, atol=1e-9)
 
 
@@ -106,8 +131,19 @@ def test_at_e1_the_object_norm_fit_is_scipys_when_the_angles_lie_on_a_spline():
     s, knots, count, degree, poses = _lsq_case(seed=8)
     ref = make_lsq_spline(s, poses, knots, k=degree)
     for a, b in [(1.0, 1.0), (5.0, 5.0)]:
-        res = fit_motion(poses, a=a, b=b, e=1.0, controls=count, degree=degree, knots=knots,
-                         parametrize="given", params=s, free_ends=True, compare=False)
+        res = fit_motion(
+            poses,
+            a=a,
+            b=b,
+            e=1.0,
+            controls=count,
+            degree=degree,
+            knots=knots,
+            parametrize="given",
+            params=s,
+            free_ends=True,
+            compare=False,
+        )
         np.testing.assert_allclose(res.control, ref.c, rtol=0, atol=1e-9)
 
 
@@ -129,8 +165,9 @@ def test_object_norm_fit_beats_the_unit_weight_xytheta_fit_on_the_shipped_plank(
         assert base is not None and base.metric == "xytheta"
         assert res.rms_norm < base.rms_norm
         # the baseline's residuals are reported in the object norm too
-        np.testing.assert_allclose(base.residual_norm,
-                                   shape_distance(base.fitted, poses, a, a / 10), rtol=1e-12)
+        np.testing.assert_allclose(
+            base.residual_norm, shape_distance(base.fitted, poses, a, a / 10), rtol=1e-12
+        )
 
 
 def test_end_poses_are_matched_exactly_unless_free_ends():
@@ -174,8 +211,9 @@ def test_object_norm_parameters_by_hand():
     p = np.array([[0.0, 0, 0], [3, 4, 0], [3, 4, np.pi]])
     s = parameters(p, "objectnorm", a=2.0, b=1.0)
     np.testing.assert_allclose(s, [0.0, 5 / (5 + np.sqrt(5)), 1.0], rtol=1e-15)
-    np.testing.assert_allclose(parameters(p, "chord", a=2.0, b=1.0),
-                               [0.0, 5 / (5 + np.pi), 1.0], rtol=1e-15)
+    np.testing.assert_allclose(
+        parameters(p, "chord", a=2.0, b=1.0), [0.0, 5 / (5 + np.pi), 1.0], rtol=1e-15
+    )
 
 
 def test_averaged_knots_leave_a_parameter_in_every_span():
@@ -191,14 +229,17 @@ def test_averaged_knots_leave_a_parameter_in_every_span():
         assert np.linalg.matrix_rank(basis) == count
 
 
-@pytest.mark.parametrize(("kw", "message"), [
-    ({"controls": 12}, "controls: 12 control poses need at least 12 given poses|poses: 12"),
-    ({"controls": 3}, "degree 3 needs at least 4"),
-    ({"e": 1.5}, "e: must be in"),
-    ({"kind": "through"}, "kind: must be one of"),
-    ({"parametrize": "given"}, "params: parametrize='given' needs"),
-    ({"pose_weights": [1.0] * 10 + [-1.0]}, r"pose_weights\[10\]"),
-])
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"controls": 12}, "controls: 12 control poses need at least 12 given poses|poses: 12"),
+        ({"controls": 3}, "degree 3 needs at least 4"),
+        ({"e": 1.5}, "e: must be in"),
+        ({"kind": "through"}, "kind: must be one of"),
+        ({"parametrize": "given"}, "params: parametrize='given' needs"),
+        ({"pose_weights": [1.0] * 10 + [-1.0]}, r"pose_weights\[10\]"),
+    ],
+)
 def test_bad_arguments_name_the_argument(kw, message):
     with pytest.raises(ValueError, match=message):
         fit_motion(_plank_keyframes(), a=2.0, b=0.2, compare=False, **kw)

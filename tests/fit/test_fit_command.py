@@ -23,8 +23,9 @@ def _run(argv, capsys):
 
 def test_fit_writes_four_files_and_the_numbers_of_the_library(tmp_path, capsys):
     out = tmp_path / "out"
-    code, err = _run(["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out),
-                      "--controls", "6"], capsys)
+    code, err = _run(
+        ["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out), "--controls", "6"], capsys
+    )
     assert code == 0, err
     assert {p.name for p in out.iterdir()} == OUTPUTS
     d = json.loads((out / "fit.json").read_text())
@@ -35,8 +36,7 @@ def test_fit_writes_four_files_and_the_numbers_of_the_library(tmp_path, capsys):
     lib = fit_motion(poses, a=a, b=a / 10, controls=6)
     assert d["a"] == pytest.approx(a, rel=1e-12) and d["e"] == pytest.approx(0.1, rel=1e-12)
     assert d["summary"]["object_norm"]["rms"] == pytest.approx(lib.rms_norm, rel=1e-9)
-    assert d["xytheta_fit"]["object_norm"]["rms"] == pytest.approx(lib.baseline.rms_norm,
-                                                                   rel=1e-9)
+    assert d["xytheta_fit"]["object_norm"]["rms"] == pytest.approx(lib.baseline.rms_norm, rel=1e-9)
     assert d["summary"]["object_norm"]["rms"] < d["xytheta_fit"]["object_norm"]["rms"]
     assert [r["row"] for r in d["residuals"]] == list(range(2, 2 + len(poses)))
     assert len(d["control_poses"]) == 6 and len(d["knots"]) == 6 + 3 + 1
@@ -51,14 +51,17 @@ def test_poses_in_the_bodys_own_frame_round_trip_through_the_offset(tmp_path, ca
     poses of the body's own frame, which only holds if the offset is applied both ways."""
     rng = np.random.default_rng(0)
     n = 7
-    body = np.column_stack([np.cumsum(rng.uniform(1, 2, n)), rng.uniform(-1, 1, n),
-                            np.cumsum(rng.uniform(-30, 30, n))])
+    body = np.column_stack(
+        [np.cumsum(rng.uniform(1, 2, n)), rng.uniform(-1, 1, n), np.cumsum(rng.uniform(-30, 30, n))]
+    )
     csv = tmp_path / "poses.csv"
     rows = "".join(f"{x!r},{y!r},{t!r}\n" for x, y, t in body.tolist())
     csv.write_text("x,y,theta_deg\n" + rows)
     out = tmp_path / "out"
-    code, err = _run(["fit", str(csv), "--body", f"{SCENARIOS / 'l-notch.toml'}:bracket",
-                      "--out", str(out)], capsys)
+    code, err = _run(
+        ["fit", str(csv), "--body", f"{SCENARIOS / 'l-notch.toml'}:bracket", "--out", str(out)],
+        capsys,
+    )
     assert code == 0, err
     d = json.loads((out / "fit.json").read_text())
     assert (d["offset"]["x"], d["offset"]["y"]) != (0.0, 0.0)
@@ -68,8 +71,9 @@ def test_poses_in_the_bodys_own_frame_round_trip_through_the_offset(tmp_path, ca
 
 def test_scenario_poses_keep_the_obstacles(tmp_path, capsys):
     out = tmp_path / "out"
-    code, err = _run(["fit", str(SCENARIOS / "narrow-gap.toml"), "--degree", "2", "--out",
-                      str(out)], capsys)
+    code, err = _run(
+        ["fit", str(SCENARIOS / "narrow-gap.toml"), "--degree", "2", "--out", str(out)], capsys
+    )
     assert code == 0, err
     doc = tomllib.loads((out / "fit.toml").read_text())
     assert [o["name"] for o in doc["obstacles"]] == ["upper-pillar", "lower-pillar"]
@@ -79,8 +83,10 @@ def test_scenario_poses_keep_the_obstacles(tmp_path, capsys):
 
 def test_ellipse_shorthand_gives_semi_axes_half_the_width_and_height(tmp_path, capsys):
     out = tmp_path / "out"
-    code, err = _run(["fit", str(PLANK_CSV), "--body", "ellipse:6x2", "--out", str(out),
-                      "--controls", "5"], capsys)
+    code, err = _run(
+        ["fit", str(PLANK_CSV), "--body", "ellipse:6x2", "--out", str(out), "--controls", "5"],
+        capsys,
+    )
     assert code == 0, err
     d = json.loads((out / "fit.json").read_text())
     # a 64-gon of the ellipse, scaled to the ellipse's area: a, b within 0.2 %
@@ -92,8 +98,10 @@ def test_fit_toml_runs_and_its_motion_is_the_fitted_one(tmp_path, capsys):
     from shapemotion.scenario import load_scenario
 
     out = tmp_path / "out"
-    assert main(["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out),
-                 "--controls", "6"]) == 0
+    assert (
+        main(["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out), "--controls", "6"])
+        == 0
+    )
     sc = load_scenario(out / "fit.toml")
     mover = sc.movers[0]
     assert mover.motion == "bspline" and mover.degree == 3 and mover.knots is not None
@@ -114,32 +122,54 @@ def _csv(tmp_path, text):
 GOOD = "x,y,theta_deg\n0,0,0\n1,0.5,20\n2,1.5,60\n3,1.8,90\n4,2.5,140\n5,3,170\n"
 
 
-@pytest.mark.parametrize(("text", "extra", "fragment"), [
-    ("x,y\n0,0\n1,1\n", [], "row 1: missing column 'theta_deg'"),
-    ("x,y,theta_deg\n0,0,0\n1,1,10\nabc,1,2\n2,2,abc\n", [],
-     "row 4, x: not a number, got 'abc'"),
-    ("x,y,theta_deg\n0,0,0\n1,1,10\n2,2,20\n2,3,zz\n", [],
-     "row 5, theta_deg: not a number, got 'zz'"),
-    ("x,y,theta_deg\n0,0,0\n1,1,10\n2,1,20\n", [], "3 poses, but degree 3 needs at least 4"),
-    (GOOD, ["--controls", "9"], "--controls: 9 control poses need at least as many"),
-    (GOOD.replace("2,1.5,60\n", "2,1.5,60\n2,1.5,60\n"), ["--controls", "4"],
-     "row 5: equal to row 4 (object-norm distance 0)"),
-    (GOOD, ["--body", "box:4"], "--body: expected box:WxH"),
-    (GOOD, ["--body", "box:0x1"], "--body: width and height must be finite and > 0"),
-    (GOOD, ["--body", "blob"], "--body: expected box:WxH, ellipse:WxH or a scenario file"),
-    (GOOD, ["--body", "missing.toml"], "missing.toml"),
-    (GOOD, ["--parametrize", "given"], "has no s column"),
-    ("x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.4\n3,2,30,1\n", [],
-     "row 4, s: must increase"),
-    ("x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.7\n3,2,30,0.9\n", [],
-     "row 5, s: must be 1 when the end poses are matched exactly"),
-    ("x,y,theta_deg,weight\n0,0,0,1\n1,1,10,1\n2,2,20,-1\n3,2,30,1\n", [],
-     "row 4, weight: must be > 0"),
-    ("x,y,theta_deg,z\n0,0,0,1\n", [], "row 1, z: unknown or repeated column"),
-    ("x,y,theta_deg\n0,0,0\n1,1\n", [], "row 3: expected 3 values"),
-])
-def test_bad_input_is_one_error_line_exit_2_and_nothing_written(tmp_path, capsys, text, extra,
-                                                                 fragment):
+@pytest.mark.parametrize(
+    ("text", "extra", "fragment"),
+    [
+        ("x,y\n0,0\n1,1\n", [], "row 1: missing column 'theta_deg'"),
+        (
+            "x,y,theta_deg\n0,0,0\n1,1,10\nabc,1,2\n2,2,abc\n",
+            [],
+            "row 4, x: not a number, got 'abc'",
+        ),
+        (
+            "x,y,theta_deg\n0,0,0\n1,1,10\n2,2,20\n2,3,zz\n",
+            [],
+            "row 5, theta_deg: not a number, got 'zz'",
+        ),
+        ("x,y,theta_deg\n0,0,0\n1,1,10\n2,1,20\n", [], "3 poses, but degree 3 needs at least 4"),
+        (GOOD, ["--controls", "9"], "--controls: 9 control poses need at least as many"),
+        (
+            GOOD.replace("2,1.5,60\n", "2,1.5,60\n2,1.5,60\n"),
+            ["--controls", "4"],
+            "row 5: equal to row 4 (object-norm distance 0)",
+        ),
+        (GOOD, ["--body", "box:4"], "--body: expected box:WxH"),
+        (GOOD, ["--body", "box:0x1"], "--body: width and height must be finite and > 0"),
+        (GOOD, ["--body", "blob"], "--body: expected box:WxH, ellipse:WxH or a scenario file"),
+        (GOOD, ["--body", "missing.toml"], "missing.toml"),
+        (GOOD, ["--parametrize", "given"], "has no s column"),
+        (
+            "x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.4\n3,2,30,1\n",
+            [],
+            "row 4, s: must increase",
+        ),
+        (
+            "x,y,theta_deg,s\n0,0,0,0\n1,1,10,0.5\n2,2,20,0.7\n3,2,30,0.9\n",
+            [],
+            "row 5, s: must be 1 when the end poses are matched exactly",
+        ),
+        (
+            "x,y,theta_deg,weight\n0,0,0,1\n1,1,10,1\n2,2,20,-1\n3,2,30,1\n",
+            [],
+            "row 4, weight: must be > 0",
+        ),
+        ("x,y,theta_deg,z\n0,0,0,1\n", [], "row 1, z: unknown or repeated column"),
+        ("x,y,theta_deg\n0,0,0\n1,1\n", [], "row 3: expected 3 values"),
+    ],
+)
+def test_bad_input_is_one_error_line_exit_2_and_nothing_written(
+    tmp_path, capsys, text, extra, fragment
+):
     path = _csv(tmp_path, text)
     out = tmp_path / "out"
     argv = ["fit", path, "--out", str(out)]
@@ -159,10 +189,12 @@ def test_csv_without_body_is_refused(tmp_path, capsys):
     assert code == 2 and "--body: required when POSES is a CSV file" in err
 
 
-def test_interpolating_more_poses_than_the_control_limit_asks_for_controls(tmp_path, capsys,
-                                                                            set_limit):
+def test_interpolating_more_poses_than_the_control_limit_asks_for_controls(
+    tmp_path, capsys, set_limit
+):
     set_limit("control_poses", 5)
-    code, err = _run(["fit", _csv(tmp_path, GOOD), "--body", "box:4x0.4", "--out",
-                      str(tmp_path / "o")], capsys)
+    code, err = _run(
+        ["fit", _csv(tmp_path, GOOD), "--body", "box:4x0.4", "--out", str(tmp_path / "o")], capsys
+    )
     assert code == 2 and "--controls: at most 5 control poses, got 6" in err
     assert "give --controls" in err

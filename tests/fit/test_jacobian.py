@@ -17,8 +17,13 @@ FRAMES = ("start", "world", "pair")
 
 
 def _case(rng, count, degree):
-    ctrl = np.column_stack([np.cumsum(rng.uniform(0.5, 2.0, count)),
-                            rng.uniform(-2, 2, count), np.cumsum(rng.uniform(-1, 1, count))])
+    ctrl = np.column_stack(
+        [
+            np.cumsum(rng.uniform(0.5, 2.0, count)),
+            rng.uniform(-2, 2, count),
+            np.cumsum(rng.uniform(-1, 1, count)),
+        ]
+    )
     w = rng.uniform(0.5, 2.0, count)
     inner = np.sort(rng.uniform(0.05, 0.95, count - degree - 1))
     knots = np.r_[np.zeros(degree + 1), inner, np.ones(degree + 1)]
@@ -33,8 +38,7 @@ def test_poses_equal_bspline_and_derivatives_equal_central_differences(frame, de
     rng = np.random.default_rng(10 * degree + FRAMES.index(frame))
     count, e = 8, 0.25
     ctrl, w, knots, s = _case(rng, count, degree)
-    poses, jac = pose_jacobian(ctrl, s, e=e, weights=w, degree=degree, knots=knots,
-                               frame=frame)
+    poses, jac = pose_jacobian(ctrl, s, e=e, weights=w, degree=degree, knots=knots, frame=frame)
 
     def f(c, ww):
         return bspline(c, s, e=e, weights=ww, degree=degree, knots=knots, frame=frame)
@@ -73,8 +77,9 @@ def test_bezier_knots_give_casteljau(frame):
     s = rng.uniform(0, 1, 30)
     knots = np.r_[np.zeros(5), np.ones(5)]
     poses, _ = pose_jacobian(ctrl, s, e=0.3, weights=w, degree=4, knots=knots, frame=frame)
-    np.testing.assert_allclose(poses, casteljau(ctrl, s, e=0.3, weights=w, frame=frame),
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        poses, casteljau(ctrl, s, e=0.3, weights=w, frame=frame), rtol=0, atol=1e-12
+    )
 
 
 def test_start_frame_is_equivariant_so_moving_all_poses_rigidly_moves_the_motion():

@@ -62,4 +62,3 @@ def turn_sines(piece) -> np.ndarray:
     ep = np.roll(e, 1, axis=0)
     cross = ep[:, 0] * e[:, 1] - ep[:, 1] * e[:, 0]
     return cross / (np.linalg.norm(ep, axis=1) * np.linalg.norm(e, axis=1))
-

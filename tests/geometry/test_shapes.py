@@ -135,7 +135,8 @@ def test_convex_parts_tile_the_outline(name):
     parts = g.convex_parts(shape)
     assert all(g.is_convex(p) for p in parts)
     assert sum(g.polygon_area(p) for p in parts) == pytest.approx(
-        shapely.Polygon(g.outline(shape)).area, rel=1e-12)
+        shapely.Polygon(g.outline(shape)).area, rel=1e-12
+    )
     assert g.piece_count(shape) == (1 if name in ("circle", "segment") else len(parts))
 
 
@@ -161,7 +162,8 @@ def test_shapely_geometry_areas():
     assert g.shapely_geometry(SHAPES["box"]).area == pytest.approx(2.0, rel=1e-12)
     assert g.shapely_geometry(SHAPES["circle"]).area == pytest.approx(math.pi / 4, rel=1e-9)
     assert g.shapely_geometry(SHAPES["segment"]).area == pytest.approx(
-        2.0 + math.pi * 0.0625, rel=1e-6)
+        2.0 + math.pi * 0.0625, rel=1e-6
+    )
     line = g.shapely_geometry(Segment((0.0, 0.0), (3.0, 4.0)))
     assert line.geom_type == "LineString" and line.length == pytest.approx(5.0)
     assert g.shapely_geometry(Segment((1.0, 1.0), (1.0, 1.0), 0.0)).geom_type == "Point"
@@ -173,8 +175,7 @@ def test_a_polygon_is_validated_once_and_its_outline_is_read_only(monkeypatch):
     calls = []
     real = shapes.validate_polygon
     monkeypatch.setattr(shapes, "validate_polygon", lambda v, n: calls.append(n) or real(v, n))
-    shape = PolygonShape(((0.0, 0.0), (5.0, 0.0), (5.0, 1.0), (1.0, 1.0), (1.0, 7.0),
-                          (0.0, 7.0)))
+    shape = PolygonShape(((0.0, 0.0), (5.0, 0.0), (5.0, 1.0), (1.0, 1.0), (1.0, 7.0), (0.0, 7.0)))
     first = g.outline(shape)
     for _ in range(3):
         assert g.outline(shape) is first
@@ -206,7 +207,6 @@ def test_geometry_imports_no_pymunk():
     import subprocess
     import sys
 
-    code = ("import sys, shapemotion.geometry; print('pymunk' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    code = "import sys, shapemotion.geometry; print('pymunk' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -51,8 +51,9 @@ def test_refines_until_within_rtol():
     # 5 samples of a curved, turning motion: far too coarse for 1e-4, so the
     # bracket must refine its own grid; the width then meets the request.
     ctrl = [[2, 4, 0], [8, 15, -30 * DEG], [20, 10, -60 * DEG]]
-    coarse, _ = bracketed(rect(4, 0.4), ctrl, e=0.1, weights=(1, 5, 1), samples=5,
-                          bracket_rtol=1e-4)
+    coarse, _ = bracketed(
+        rect(4, 0.4), ctrl, e=0.1, weights=(1, 5, 1), samples=5, bracket_rtol=1e-4
+    )
     lower, upper = coarse.area_bounds
     assert upper - lower <= 1e-4 * lower
     fine, _ = bracketed(rect(4, 0.4), ctrl, e=0.1, weights=(1, 5, 1), samples=16385)
@@ -63,8 +64,12 @@ poses = st.tuples(st.floats(-10, 10), st.floats(-10, 10), st.floats(-3, 3))
 
 
 @settings(max_examples=12)
-@given(st.lists(poses, min_size=2, max_size=4), st.floats(0.1, 1.0),
-       st.sampled_from(["start", "world"]), st.integers(0, 2**31))
+@given(
+    st.lists(poses, min_size=2, max_size=4),
+    st.floats(0.1, 1.0),
+    st.sampled_from(["start", "world"]),
+    st.integers(0, 2**31),
+)
 def test_a_fine_reference_lies_inside(ctrl, e, frame, seed):
     ctrl = np.array(ctrl)
     w = np.exp(np.random.default_rng(seed).uniform(-1, 1, len(ctrl)))
@@ -88,12 +93,15 @@ def test_bracket_needs_a_callable_and_a_positive_rtol():
     assert swept_region(rect(1, 1), enc.poses_at).area_bounds is None
 
 
-@pytest.mark.parametrize(("kind", "frame", "extra"), [
-    ("bspline", "start", {"degree": 2, "weights": [1, 2, 1, 0.5, 1]}),
-    ("bspline", "pair", {"degree": 3}),
-    ("through", "world", {}),
-    ("through", "pair", {}),
-])
+@pytest.mark.parametrize(
+    ("kind", "frame", "extra"),
+    [
+        ("bspline", "start", {"degree": 2, "weights": [1, 2, 1, 0.5, 1]}),
+        ("bspline", "pair", {"degree": 3}),
+        ("through", "world", {}),
+        ("through", "pair", {}),
+    ],
+)
 def test_other_kinds_bracket_a_fine_reference(kind, frame, extra):
     # e = 0.3: a B-spline's velocity jumps at its knots, which the bracket must
     # not straddle. The reference is the chord area on 16,385 samples.

@@ -70,7 +70,6 @@ def test_obstacle_geometry_accuracy():
     assert obstacle_geometry(Segment((1.0, 1.0), (1.0, 1.0))).geom_type == "Point"
 
 
-
 def test_bad_obstacles_name_the_argument():
     with pytest.raises(ValueError, match="shape"):
         obstacle_geometry("a box")

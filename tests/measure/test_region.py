@@ -18,6 +18,7 @@ from shapemotion.motion.poses import vertices_at
 
 def brute_force(W: np.ndarray) -> shapely.Geometry:
     """Union of every sampled pose and every edge quad, bow-ties split at the crossing."""
+
     def cross(p, q):
         return p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]
 
@@ -101,6 +102,7 @@ COARSE_POSES = [
     (-2.0357128123849892, 1.667911891929949, -0.8510842903702266),
     (-2.724795327916369, 1.3493312951292884, -0.9592036175050884),
 ]
+
 
 def test_coarse_steps_survive_a_faulty_overlay():
     W = vertices_at(COARSE_POSES, _body(COARSE_BODY))

@@ -34,8 +34,9 @@ def central_diff(f, s, h):
 
 def forward_diff(f, s, h):
     """Fourth-order one-sided (right) difference, for points where f' jumps."""
-    return (-25 * f(s) + 48 * f(s + h) - 36 * f(s + 2 * h) + 16 * f(s + 3 * h)
-            - 3 * f(s + 4 * h)) / (12 * h)
+    return (
+        -25 * f(s) + 48 * f(s + h) - 36 * f(s + 2 * h) + 16 * f(s + 3 * h) - 3 * f(s + 4 * h)
+    ) / (12 * h)
 
 
 def assert_rel(got, want, rel, what=""):

@@ -12,8 +12,7 @@ from shapemotion.motion.bspline import check_knots
 DEG = np.pi / 180
 
 
-@given(st.integers(1, 6), st.floats(0.05, 1.0), st.integers(0, 2**32 - 1),
-       st.sampled_from(FRAMES))
+@given(st.integers(1, 6), st.floats(0.05, 1.0), st.integers(0, 2**32 - 1), st.sampled_from(FRAMES))
 def test_bezier_knots_give_casteljau(n, e, seed, frame):
     # degree n, n + 1 zeros and ones: every de Boor parameter is alpha = s, so the
     # triangle is de Casteljau's, for every e, weights and frame (and derivatives).
@@ -50,16 +49,18 @@ def test_e_one_is_scipys_rational_bspline(degree, frame):
         w = rng.uniform(0.3, 3.0, count)
         knots = random_knots(rng, count, degree)
         s = np.r_[rng.uniform(0, 1, 200), knots]
-        got = bspline(ctrl, s, e=1.0, weights=w, degree=degree, knots=knots, frame=frame,
-                      order=1)
-        np.testing.assert_allclose(got[0], rational_reference(ctrl, w, knots, degree, s),
-                                   rtol=1e-12, atol=1e-11)
+        got = bspline(ctrl, s, e=1.0, weights=w, degree=degree, knots=knots, frame=frame, order=1)
+        np.testing.assert_allclose(
+            got[0], rational_reference(ctrl, w, knots, degree, s), rtol=1e-12, atol=1e-11
+        )
         # At interior knots the right-hand derivative is returned; scipy evaluates a
         # knot in the span to its right too, so compare away from the ends only.
         inner = s < 1.0
         np.testing.assert_allclose(
-            got[1][inner], rational_reference(ctrl, w, knots, degree, s[inner], nu=1),
-            rtol=1e-9, atol=1e-9 * np.abs(got[1]).max(),
+            got[1][inner],
+            rational_reference(ctrl, w, knots, degree, s[inner], nu=1),
+            rtol=1e-9,
+            atol=1e-9 * np.abs(got[1]).max(),
         )
 
 

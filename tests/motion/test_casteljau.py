@@ -35,8 +35,11 @@ def eq31(P, w, s, e):
     g_x, g_y = interpolants(s, th11 - th01, e)
 
     def comp(d0, d1, d2, f01, f12, g):
-        num = w0 * d0 * (1 - g) * (1 - f01) + w1 * d1 * ((1 - g) * f01 + g * (1 - f12)) \
+        num = (
+            w0 * d0 * (1 - g) * (1 - f01)
+            + w1 * d1 * ((1 - g) * f01 + g * (1 - f12))
             + w2 * d2 * g * f12
+        )
         den = w0 * (1 - g) * (1 - f01) + w1 * ((1 - g) * f01 + g * (1 - f12)) + w2 * g * f12
         return num / den
 
@@ -66,8 +69,10 @@ def test_e_one_is_the_rational_bezier(P, data):
     s = np.linspace(0, 1, 33)
     for frame in ("start", "world"):
         np.testing.assert_allclose(
-            casteljau(P, s, e=1.0, weights=w, frame=frame), rational_bezier(P, s, w),
-            rtol=1e-9, atol=1e-9,
+            casteljau(P, s, e=1.0, weights=w, frame=frame),
+            rational_bezier(P, s, w),
+            rtol=1e-9,
+            atol=1e-9,
         )
 
 
@@ -137,8 +142,12 @@ def _max_offset_from_chord(path, p0, p1):
 
 def test_smaller_e_deviates_further_from_the_line(paper_two):
     s = np.linspace(0, 1, 501)
-    dev = [_max_offset_from_chord(casteljau(paper_two, s, e=e)[:, :2], paper_two[0, :2],
-                                  paper_two[1, :2]) for e in (0.1, 0.3, 0.5, 0.8, 1.0)]
+    dev = [
+        _max_offset_from_chord(
+            casteljau(paper_two, s, e=e)[:, :2], paper_two[0, :2], paper_two[1, :2]
+        )
+        for e in (0.1, 0.3, 0.5, 0.8, 1.0)
+    ]
     assert all(a > b for a, b in itertools.pairwise(dev))
     assert dev[-1] < 1e-12  # e = 1: the straight line
 
@@ -146,13 +155,21 @@ def test_smaller_e_deviates_further_from_the_line(paper_two):
 def test_larger_weight_pulls_toward_its_pose(paper_two, paper_three):
     # Two poses: at every interior s the point is nearer P1 when w1 grows.
     s = np.linspace(0.05, 0.95, 19)
-    dist = {w1: np.linalg.norm(casteljau(paper_two, s, e=0.1, weights=[1, w1])[:, :2]
-                               - paper_two[1, :2], axis=1) for w1 in (0.25, 1.0, 5.0)}
+    dist = {
+        w1: np.linalg.norm(
+            casteljau(paper_two, s, e=0.1, weights=[1, w1])[:, :2] - paper_two[1, :2], axis=1
+        )
+        for w1 in (0.25, 1.0, 5.0)
+    }
     assert np.all(dist[5.0] < dist[1.0]) and np.all(dist[1.0] < dist[0.25])
     # Three poses: the path passes nearer the middle pose as w1 grows.
     s = np.linspace(0, 1, 2001)
-    near = [np.linalg.norm(casteljau(paper_three, s, e=0.1, weights=[1, w, 1])[:, :2]
-                           - paper_three[1, :2], axis=1).min() for w in (0.25, 1.0, 5.0)]
+    near = [
+        np.linalg.norm(
+            casteljau(paper_three, s, e=0.1, weights=[1, w, 1])[:, :2] - paper_three[1, :2], axis=1
+        ).min()
+        for w in (0.25, 1.0, 5.0)
+    ]
     assert near[0] > near[1] > near[2]
 
 
@@ -234,8 +251,14 @@ def test_scalar_s_returns_one_pose(paper_three):
     ],
 )
 def test_bad_input_names_argument_and_value(kw, match):
-    args = {"control": [[0, 0, 0], [1, 1, 1]], "s": [0.5], "e": 0.5, "weights": None,
-            "frame": "start"} | kw
+    args = {
+        "control": [[0, 0, 0], [1, 1, 1]],
+        "s": [0.5],
+        "e": 0.5,
+        "weights": None,
+        "frame": "start",
+    } | kw
     with pytest.raises(ValueError, match=match):
-        casteljau(args["control"], args["s"], e=args["e"], weights=args["weights"],
-                  frame=args["frame"])
+        casteljau(
+            args["control"], args["s"], e=args["e"], weights=args["weights"], frame=args["frame"]
+        )

@@ -24,15 +24,21 @@ def kinds(rng):
     knots = random_knots(rng, 9, 3, min_gap=0.05)
     e = float(rng.uniform(0.1, 0.9))
     for frame in FRAMES:
-        yield (f"casteljau-{frame}",
-               lambda s, o, fr=frame: casteljau(ctrl[:5], s, e=e, weights=w[:5], frame=fr,
-                                                order=o), np.array([]))
-        yield (f"bspline-{frame}",
-               lambda s, o, fr=frame: bspline(ctrl, s, e=e, weights=w, knots=knots, frame=fr,
-                                              order=o), np.unique(knots[4:-4]))
-        yield (f"through-{frame}",
-               lambda s, o, fr=frame: through(ctrl[:6], s, e=e, frame=fr, order=o),
-               np.arange(1, 5) / 5)
+        yield (
+            f"casteljau-{frame}",
+            lambda s, o, fr=frame: casteljau(ctrl[:5], s, e=e, weights=w[:5], frame=fr, order=o),
+            np.array([]),
+        )
+        yield (
+            f"bspline-{frame}",
+            lambda s, o, fr=frame: bspline(ctrl, s, e=e, weights=w, knots=knots, frame=fr, order=o),
+            np.unique(knots[4:-4]),
+        )
+        yield (
+            f"through-{frame}",
+            lambda s, o, fr=frame: through(ctrl[:6], s, e=e, frame=fr, order=o),
+            np.arange(1, 5) / 5,
+        )
 
 
 def value(f):
@@ -90,11 +96,13 @@ def test_two_pose_derivative_closed_form():
     dfy = np.sqrt(gy) - s * s * c / ((1 - c) * np.sqrt(gy))
     fx, fy = interpolants(s, -np.pi / 3, e)
     wx, wy, wt = (w0 * (1 - f) + w1 * f for f in (fx, fy, s))
-    want = np.column_stack([
-        w0 * w1 * (p1[0] - p0[0]) * dfx / wx**2,
-        w0 * w1 * (p1[1] - p0[1]) * dfy / wy**2,
-        w0 * w1 * (p1[2] - p0[2]) / wt**2,
-    ])
+    want = np.column_stack(
+        [
+            w0 * w1 * (p1[0] - p0[0]) * dfx / wx**2,
+            w0 * w1 * (p1[1] - p0[1]) * dfy / wy**2,
+            w0 * w1 * (p1[2] - p0[2]) / wt**2,
+        ]
+    )
     for frame in FRAMES:  # θ0 = 0: all three frames coincide for two poses
         got = casteljau([p0, p1], s, e=e, weights=[w0, w1], frame=frame, order=1)[1]
         np.testing.assert_allclose(got, want, rtol=1e-12)
@@ -105,10 +113,12 @@ def test_scalar_s_shapes_and_dispatcher():
     assert casteljau(ctrl, 0.3, e=0.5, order=2).shape == (3, 3)
     assert bspline(ctrl, [0.1, 0.2], e=0.5, order=1).shape == (2, 2, 3)
     assert through(ctrl, 0.3, e=0.5).shape == (3,)
-    np.testing.assert_array_equal(motion_poses("bspline", ctrl, [0.3], e=0.5, order=1),
-                                  bspline(ctrl, [0.3], e=0.5, order=1))
-    np.testing.assert_array_equal(motion_poses("through", ctrl, [0.3], e=0.5),
-                                  through(ctrl, [0.3], e=0.5))
+    np.testing.assert_array_equal(
+        motion_poses("bspline", ctrl, [0.3], e=0.5, order=1), bspline(ctrl, [0.3], e=0.5, order=1)
+    )
+    np.testing.assert_array_equal(
+        motion_poses("through", ctrl, [0.3], e=0.5), through(ctrl, [0.3], e=0.5)
+    )
     with pytest.raises(ValueError, match="order: must be 0, 1 or 2"):
         casteljau(ctrl, 0.3, e=0.5, order=3)
     with pytest.raises(ValueError, match="kind: must be one of"):

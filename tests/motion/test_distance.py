@@ -97,8 +97,12 @@ def test_rotation_length_converges_to_polar_radius_of_gyration():
 
 @pytest.mark.parametrize(
     "a, b, match",
-    [(1.0, 2.0, "b: must be <= a"), (0.0, 0.0, "a: must be a finite number > 0"),
-     (1.0, -1.0, "b: must be a finite number > 0"), (np.nan, 1.0, "a: must be")],
+    [
+        (1.0, 2.0, "b: must be <= a"),
+        (0.0, 0.0, "a: must be a finite number > 0"),
+        (1.0, -1.0, "b: must be a finite number > 0"),
+        (np.nan, 1.0, "a: must be"),
+    ],
 )
 def test_bad_axes(a, b, match):
     with pytest.raises(ValueError, match=match):

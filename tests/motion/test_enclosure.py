@@ -42,8 +42,13 @@ def derivatives(ctrl, s, e, w, frame):
 
     d1 = (at(s + h1) - at(s - h1)) / (2 * h1)
     d2 = (at(s + h2) - 2 * at(s) + at(s - h2)) / (h2 * h2)
-    return np.hypot(d1[:, 0], d1[:, 1]), np.abs(d1[:, 2]), np.hypot(d2[:, 0], d2[:, 1]), np.abs(
-        d2[:, 2]), s
+    return (
+        np.hypot(d1[:, 0], d1[:, 1]),
+        np.abs(d1[:, 2]),
+        np.hypot(d2[:, 0], d2[:, 1]),
+        np.abs(d2[:, 2]),
+        s,
+    )
 
 
 def violations(bounds, ctrl, e, w, frame, points=41):
@@ -60,10 +65,12 @@ def violations(bounds, ctrl, e, w, frame, points=41):
             continue
         inside = (s_used >= a) & (s_used <= b)
         scale = float(np.abs(np.asarray(ctrl)[:, :2]).max()) + 1.0
-        for name, got, bound, tol in (("d1", d1, bounds.d1[k], 1e-6 * scale),
-                                      ("t1", t1, bounds.t1[k], 1e-6),
-                                      ("d2", d2, bounds.d2[k], 1e-3 * scale),
-                                      ("t2", t2, bounds.t2[k], 1e-3)):
+        for name, got, bound, tol in (
+            ("d1", d1, bounds.d1[k], 1e-6 * scale),
+            ("t1", t1, bounds.t1[k], 1e-6),
+            ("d2", d2, bounds.d2[k], 1e-3 * scale),
+            ("t2", t2, bounds.t2[k], 1e-3),
+        ):
             over = inside & (got > bound * (1 + 1e-6) + tol)
             if over.any():
                 bad.append((name, k, float(got[over].max()), float(bound)))
@@ -103,8 +110,9 @@ def test_enclosures_hold_the_true_derivatives(m):
 PAPER_THREE = np.array([[2.0, 4.0, 0.0], [8.0, 15.0, -30 * DEG], [20.0, 10.0, -60 * DEG]])
 
 
-@pytest.mark.parametrize(("weights", "frame"), [((1, 1, 1), "start"), ((1, 5, 1), "world"),
-                                                 ((1, 0.25, 1), "start")])
+@pytest.mark.parametrize(
+    ("weights", "frame"), [((1, 1, 1), "start"), ((1, 5, 1), "world"), ((1, 0.25, 1), "start")]
+)
 def test_a_bound_narrowed_by_one_percent_is_caught(weights, frame):
     # Fine steps, where the enclosure is within a fraction of a percent of the
     # true supremum: the same check must then find the narrowed bound wrong.
@@ -146,8 +154,13 @@ def test_deviation_from_the_chord_is_bounded():
         t = np.linspace(0.0, 1.0, 201)
         p = casteljau(PAPER_THREE, s[k] + (s[k + 1] - s[k]) * t, e=0.1, weights=(1, 5, 1))
         c, sn = np.cos(p[:, 2]), np.sin(p[:, 2])
-        v = p[:, None, :2] + np.stack([c[:, None] * plank[:, 0] - sn[:, None] * plank[:, 1],
-                                       sn[:, None] * plank[:, 0] + c[:, None] * plank[:, 1]], -1)
+        v = p[:, None, :2] + np.stack(
+            [
+                c[:, None] * plank[:, 0] - sn[:, None] * plank[:, 1],
+                sn[:, None] * plank[:, 0] + c[:, None] * plank[:, 1],
+            ],
+            -1,
+        )
         chord = (1 - t)[:, None, None] * v[0] + t[:, None, None] * v[-1]
         gap = np.hypot(*(v - chord).transpose(2, 0, 1)).max()
         assert gap <= dev[k]
@@ -195,8 +208,14 @@ def test_interval_operations_contain_their_points(lo, width, t, other):
     p = lo + t * width
     y = Iv(np.array([other - 0.5]), np.array([other + 0.5]))
     q = other
-    for got, exact in ((iv_cos(x), math.cos(p)), (iv_sin(x), math.sin(p)),
-                       (x * y, p * q), (x + y, p + q), (x - y, p - q), (x.sqr(), p * p)):
+    for got, exact in (
+        (iv_cos(x), math.cos(p)),
+        (iv_sin(x), math.sin(p)),
+        (x * y, p * q),
+        (x + y, p + q),
+        (x - y, p - q),
+        (x.sqr(), p * p),
+    ):
         assert got.lo[0] <= exact <= got.hi[0]
     pos = Iv(np.array([abs(lo) + 0.1]), np.array([abs(lo) + 0.1 + width]))
     pp = abs(lo) + 0.1 + t * width
@@ -247,8 +266,14 @@ def test_the_richardson_estimate_misses_a_spike_the_proven_bound_does_not():
         return casteljau(ctrl, s, e=e, weights=w)
 
     box = np.array([[-1, -0.5], [1, -0.5], [1, 0.5], [-1, 0.5]], dtype=float)
-    track = Track(name="spike", pieces=(box,), r_max=math.hypot(1, 0.5), poses_at=poses,
-                  samples=101, tolerance=1e-3)
+    track = Track(
+        name="spike",
+        pieces=(box,),
+        r_max=math.hypot(1, 0.5),
+        poses_at=poses,
+        samples=101,
+        tolerance=1e-3,
+    )
     a = peak_s - 0.37 * 0.01
     b = a + 0.01
     estimate = path_bound(track, [a], [b])[0]
@@ -319,8 +344,11 @@ def test_numpy_trig_meets_the_assumed_accuracy():
     from shapemotion.motion.enclosure import TRIG_ERROR
 
     rng = np.random.default_rng(7)
-    xs = np.r_[rng.uniform(-8, 8, 150), rng.uniform(-2.0**20, 2.0**20, 150),
-               np.arange(1, 60) * (np.pi / 2)]
+    xs = np.r_[
+        rng.uniform(-8, 8, 150),
+        rng.uniform(-(2.0**20), 2.0**20, 150),
+        np.arange(1, 60) * (np.pi / 2),
+    ]
     worst = 0.0
     for x in xs:
         c, s = _decimal_cos_sin(float(x))

@@ -18,16 +18,21 @@ from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.enclosure import CasteljauEnclosure
 from shapemotion.motion.kind_enclosure import MotionEnclosure, motion_enclosure, speed_bound
 
-KINDS_FRAMES = [(k, f) for k in ("bezier", "bspline", "through")
-                for f in ("start", "world", "pair")]
+KINDS_FRAMES = [
+    (k, f) for k in ("bezier", "bspline", "through") for f in ("start", "world", "pair")
+]
 
 
 def true_derivatives(m, s):
     """``(|d'|, |θ'|, |d''|, |θ''|)`` at s from the engine's exact forward mode."""
     kind, ctrl, kw = m
     d = motion_poses(kind, ctrl, s, order=2, **kw)
-    return (np.hypot(d[1, :, 0], d[1, :, 1]), np.abs(d[1, :, 2]),
-            np.hypot(d[2, :, 0], d[2, :, 1]), np.abs(d[2, :, 2]))
+    return (
+        np.hypot(d[1, :, 0], d[1, :, 1]),
+        np.abs(d[1, :, 2]),
+        np.hypot(d[2, :, 0], d[2, :, 1]),
+        np.abs(d[2, :, 2]),
+    )
 
 
 def violations(bd, m, points=101):
@@ -38,8 +43,9 @@ def violations(bd, m, points=101):
             continue
         s = np.linspace(bd.a[k], bd.b[k], points)
         got = true_derivatives(m, s)
-        for name, g, bound in zip(("d1", "t1", "d2", "t2"), got,
-                                  (bd.d1[k], bd.t1[k], bd.d2[k], bd.t2[k]), strict=True):
+        for name, g, bound in zip(
+            ("d1", "t1", "d2", "t2"), got, (bd.d1[k], bd.t1[k], bd.d2[k], bd.t2[k]), strict=True
+        ):
             # the engine's own rounding: a few ulps of the values it combines
             if np.any(g > bound * (1 + 1e-9) + 1e-9):
                 bad.append((name, k))
@@ -61,8 +67,7 @@ def motions(draw, kind=None, frame=None):
     kw = {"e": draw(st.floats(0.05, 1.0)), "frame": frame}
     if kind != "through":
         # log-weights within ±ln(1e4)/2: ratios up to the supported 1e4
-        kw["weights"] = np.exp(draw(st.lists(st.floats(-4.6, 4.6), min_size=count,
-                                             max_size=count)))
+        kw["weights"] = np.exp(draw(st.lists(st.floats(-4.6, 4.6), min_size=count, max_size=count)))
     if kind == "bspline":
         kw["degree"] = degree
     a = draw(st.floats(0.0, 0.95))

@@ -71,15 +71,20 @@ def test_pair_at_e_one_is_the_rational_bezier(count, seed):
     ctrl = random_control(rng, count, turn=2.0)
     w = rng.uniform(0.3, 3.0, count)
     s = np.linspace(0, 1, 41)
-    np.testing.assert_allclose(casteljau(ctrl, s, e=1.0, weights=w, frame="pair"),
-                               rational_bezier(ctrl, s, w), rtol=1e-12, atol=1e-12 * 30)
+    np.testing.assert_allclose(
+        casteljau(ctrl, s, e=1.0, weights=w, frame="pair"),
+        rational_bezier(ctrl, s, w),
+        rtol=1e-12,
+        atol=1e-12 * 30,
+    )
 
 
 def test_pair_differs_from_start_when_the_motion_turns():
     # A half turn over seven poses: the start frame says nothing about the body at the
     # end, so the two frames must give different motions (by a visible amount).
-    ctrl = np.column_stack([np.linspace(0, 12, 7), np.sin(np.linspace(0, 3, 7)) * 3,
-                            np.linspace(0, np.pi, 7)])
+    ctrl = np.column_stack(
+        [np.linspace(0, 12, 7), np.sin(np.linspace(0, 3, 7)) * 3, np.linspace(0, np.pi, 7)]
+    )
     s = np.linspace(0, 1, 201)
     a = casteljau(ctrl, s, e=0.1, frame="start")
     b = casteljau(ctrl, s, e=0.1, frame="pair")

@@ -37,8 +37,11 @@ def test_vertices_at_quarter_turn():
 
 @pytest.mark.parametrize(
     "bad, match",
-    [([1, 2], r"shape \(N, 3\)"), ([[1, 2, np.nan]], r"poses\[0\]\[2\]: must be finite"),
-     ("abc", "expected")],
+    [
+        ([1, 2], r"shape \(N, 3\)"),
+        ([[1, 2, np.nan]], r"poses\[0\]\[2\]: must be finite"),
+        ("abc", "expected"),
+    ],
 )
 def test_as_poses_rejects(bad, match):
     with pytest.raises(ValueError, match=match):

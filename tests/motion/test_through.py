@@ -31,23 +31,36 @@ def test_e_one_is_catmull_rom(frame):
         keys = random_control(rng, m + 1)
         s = np.r_[rng.uniform(0, 1, 300), np.arange(m + 1) / m]
         want = hermite(keys, catmull_rom_tangents(keys), s)
-        np.testing.assert_allclose(through(keys, s, e=1.0, frame=frame), want,
-                                   rtol=1e-12, atol=1e-12 * np.abs(keys).max())
+        np.testing.assert_allclose(
+            through(keys, s, e=1.0, frame=frame), want, rtol=1e-12, atol=1e-12 * np.abs(keys).max()
+        )
         # explicit tangents too
         tan = rng.normal(0, 2, keys.shape)
-        np.testing.assert_allclose(through(keys, s, e=1.0, frame=frame, tangents=tan),
-                                   hermite(keys, tan, s), atol=1e-11 * np.abs(keys).max())
+        np.testing.assert_allclose(
+            through(keys, s, e=1.0, frame=frame, tangents=tan),
+            hermite(keys, tan, s),
+            atol=1e-11 * np.abs(keys).max(),
+        )
 
 
-@given(st.integers(1, 8), st.floats(0.05, 1.0), st.integers(0, 2**32 - 1),
-       st.sampled_from(FRAMES), st.booleans())
+@given(
+    st.integers(1, 8),
+    st.floats(0.05, 1.0),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(FRAMES),
+    st.booleans(),
+)
 def test_passes_keyframes_and_is_c1_at_joins(m, e, seed, frame, explicit):
     rng = np.random.default_rng(seed)
     keys = random_control(rng, m + 1, turn=1.2)
     tan = rng.normal(0, 1.5, keys.shape) if explicit else None
     sk = np.arange(m + 1) / m
-    np.testing.assert_allclose(through(keys, sk, e=e, frame=frame, tangents=tan), keys,
-                               rtol=0, atol=1e-12 * np.abs(keys).max())
+    np.testing.assert_allclose(
+        through(keys, sk, e=e, frame=frame, tangents=tan),
+        keys,
+        rtol=0,
+        atol=1e-12 * np.abs(keys).max(),
+    )
     # Velocity at each join from the segment on the left (its u = 1 end, reached
     # at the float just below j/m) and on the right (u = 0); both equal m·tangent.
     want = m * (catmull_rom_tangents(keys) if tan is None else tan)

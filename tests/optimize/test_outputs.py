@@ -13,9 +13,12 @@ from shapemotion.scenario import load_scenario
 
 
 def test_best_toml_keeps_the_problem_and_round_trips(tmp_path):
-    sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], obstacles=GAP,
-                   vary={"weights": True, "e": [0.05, 1],
-                         "poses[1]": {"y": [0, 6], "theta": [-20, 20]}}, budget=12)
+    sc = scenario(
+        [(0, 0, 0), (10, 4, 0), (20, 0, 0)],
+        obstacles=GAP,
+        vary={"weights": True, "e": [0.05, 1], "poses[1]": {"y": [0, 6], "theta": [-20, 20]}},
+        budget=12,
+    )
     res = run(sc, tmp_path)
     back = load_scenario(tmp_path / "out" / "best.toml")
     assert back.optimize == sc.optimize
@@ -40,19 +43,20 @@ def test_best_on_a_bound_is_reported(tmp_path):
     """Issue 13 item 8: the swept area of the bent plank falls as the middle pose comes
     down to y = 0 (9.6 there, growing with |y|), so with y limited to [1, 3] the best is
     y = 1, the lower bound: optimize.md, optimize.json and the summary say so."""
-    sc = scenario([(0, 0, 0), (10, 2, 0), (20, 0, 0)], vary={"poses[1]": {"y": [1, 3]}},
-                  budget=30, seed=1)
+    sc = scenario(
+        [(0, 0, 0), (10, 2, 0), (20, 0, 0)], vary={"poses[1]": {"y": [1, 3]}}, budget=30, seed=1
+    )
     res = run(sc, tmp_path)
     assert res.best.x == (1.0,)
     rep = json.loads((tmp_path / "out" / "optimize.json").read_text())
     assert rep["best_on_bounds"] == [{"name": "poses[1].y", "bound": "lo", "value": 1.0}]
     md = (tmp_path / "out" / "optimize.md").read_text()
     assert "**On a bound**: the best poses[1].y = 1 sits on the lower bound" in md
-    assert "on a bound (it may limit the result): poses[1].y = 1 (lower)" in \
-        opt.summary_line(res)
+    assert "on a bound (it may limit the result): poses[1].y = 1 (lower)" in opt.summary_line(res)
     # Inside the range: no note.
-    free = scenario([(0, 0, 0), (10, 2, 0), (20, 0, 0)], vary={"poses[1]": {"y": [-3, 3]}},
-                    budget=30, seed=1)
+    free = scenario(
+        [(0, 0, 0), (10, 2, 0), (20, 0, 0)], vary={"poses[1]": {"y": [-3, 3]}}, budget=30, seed=1
+    )
     res = run(free, tmp_path, "free")
     assert res.report["best_on_bounds"] == [] and "on a bound" not in opt.summary_line(res)
 
@@ -60,13 +64,30 @@ def test_best_on_a_bound_is_reported(tmp_path):
 def test_on_bounds_measures_weights_in_log_space():
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": [0.1, 10]})
     p = opt.problem_from(sc)
-    ev = opt.Evaluation(index=1, x=(10.0, 0.1 * (1 + 1e-12)), objective=1.0, feasible=True,
-                        clearance=1.0, collided=False, error=None, penalised=1.0)
+    ev = opt.Evaluation(
+        index=1,
+        x=(10.0, 0.1 * (1 + 1e-12)),
+        objective=1.0,
+        feasible=True,
+        clearance=1.0,
+        collided=False,
+        error=None,
+        penalised=1.0,
+    )
     assert opt.on_bounds(p, ev) == [
         {"name": "weights[1]", "bound": "hi", "value": 10.0},
-        {"name": "weights[2]", "bound": "lo", "value": pytest.approx(0.1)}]
-    mid = opt.Evaluation(index=1, x=(1.0, 0.1 * 1.001), objective=1.0, feasible=True,
-                         clearance=1.0, collided=False, error=None, penalised=1.0)
+        {"name": "weights[2]", "bound": "lo", "value": pytest.approx(0.1)},
+    ]
+    mid = opt.Evaluation(
+        index=1,
+        x=(1.0, 0.1 * 1.001),
+        objective=1.0,
+        feasible=True,
+        clearance=1.0,
+        collided=False,
+        error=None,
+        penalised=1.0,
+    )
     assert opt.on_bounds(p, mid) == []
 
 

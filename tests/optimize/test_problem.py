@@ -19,8 +19,14 @@ def test_problem_variables_and_merging():
     assert all(v.log and (v.lo, v.hi) == (0.1, 10.0) for v in p.variables)
     assert p.budget == 9 and p.objective == "swept_area"
     # vary replaces the table's vary; the other options replace single keys.
-    q = opt.problem_from(sc, vary=["e=0.05:1", "poses[1].y=8:18", "poses[1].theta=-30:30"],
-                         objective="path_length", clearance="0.25", budget="30", seed="4")
+    q = opt.problem_from(
+        sc,
+        vary=["e=0.05:1", "poses[1].y=8:18", "poses[1].theta=-30:30"],
+        objective="path_length",
+        clearance="0.25",
+        budget="30",
+        seed="4",
+    )
     assert q.names == ("e", "poses[1].y", "poses[1].theta")
     assert q.variables[2].lo == pytest.approx(-math.pi / 6)
     assert (q.objective, q.clearance, q.budget, q.seed) == ("path_length", 0.25, 30, 4)
@@ -29,26 +35,28 @@ def test_problem_variables_and_merging():
     bare = scenario([(0, 0, 0), (10, 4, 0)])
     assert opt.problem_from(bare, vary="weights").names == ("weights[1]",)
     # The first weight is held at 1: weights are normalised by it.
-    w = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], weights=(2, 1, 4),
-                  vary={"weights": True})
+    w = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], weights=(2, 1, 4), vary={"weights": True})
     pw = opt.problem_from(w)
     assert list(pw.baseline_x()) == [0.5, 2.0]
     assert pw.apply([0.5, 2.0]).movers[0].weights == (1.0, 0.5, 2.0)
 
 
-@pytest.mark.parametrize(("vary", "needle"), [
-    ("weights=1:0.5", "need LO < HI"),
-    ("weights=0:2", "weights must be > 0"),
-    ("weights=a:b", "expected numbers"),
-    ("e", "e needs a range"),
-    ("e=0:1", "(0, 1]"),
-    ("e=0.5:1.5", "(0, 1]"),
-    ("e=0.1", "expected a range LO:HI"),
-    ("poses[1].z=0:1", "unknown variable"),
-    ("poses[1].y", "needs a range"),
-    ("pose[1].y=0:1", "unknown variable"),
-    ("poses[1].y=0:inf", "must be finite"),
-])
+@pytest.mark.parametrize(
+    ("vary", "needle"),
+    [
+        ("weights=1:0.5", "need LO < HI"),
+        ("weights=0:2", "weights must be > 0"),
+        ("weights=a:b", "expected numbers"),
+        ("e", "e needs a range"),
+        ("e=0:1", "(0, 1]"),
+        ("e=0.5:1.5", "(0, 1]"),
+        ("e=0.1", "expected a range LO:HI"),
+        ("poses[1].z=0:1", "unknown variable"),
+        ("poses[1].y", "needs a range"),
+        ("pose[1].y=0:1", "unknown variable"),
+        ("poses[1].y=0:inf", "must be finite"),
+    ],
+)
 def test_bad_vary_strings(vary, needle):
     with pytest.raises(ValueError) as info:
         opt.parse_vary([vary])
@@ -57,17 +65,20 @@ def test_bad_vary_strings(vary, needle):
     assert "\n" not in msg
 
 
-@pytest.mark.parametrize(("kw", "option", "value"), [
-    ({"vary": ["poses[5].y=0:1"]}, "vary", "poses[5]"),
-    ({"vary": ["weights", "weights=1:2"]}, "vary", "'weights'"),
-    ({"objective": "area"}, "objective", "'area'"),
-    ({"clearance": "-1"}, "clearance", "'-1'"),
-    ({"clearance": "wide"}, "clearance", "'wide'"),
-    ({"budget": "0"}, "budget", "'0'"),
-    ({"budget": "1.5"}, "budget", "'1.5'"),
-    ({"seed": "-3"}, "seed", "'-3'"),
-    ({"mover": "box"}, "mover", "'box'"),
-])
+@pytest.mark.parametrize(
+    ("kw", "option", "value"),
+    [
+        ({"vary": ["poses[5].y=0:1"]}, "vary", "poses[5]"),
+        ({"vary": ["weights", "weights=1:2"]}, "vary", "'weights'"),
+        ({"objective": "area"}, "objective", "'area'"),
+        ({"clearance": "-1"}, "clearance", "'-1'"),
+        ({"clearance": "wide"}, "clearance", "'wide'"),
+        ({"budget": "0"}, "budget", "'0'"),
+        ({"budget": "1.5"}, "budget", "'1.5'"),
+        ({"seed": "-3"}, "seed", "'-3'"),
+        ({"mover": "box"}, "mover", "'box'"),
+    ],
+)
 def test_bad_options_name_the_option_and_value(kw, option, value):
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": True})
     with pytest.raises(ValueError) as info:
@@ -80,25 +91,36 @@ def test_nothing_to_vary():
     bare = scenario([(0, 0, 0), (10, 4, 0)])
     with pytest.raises(ValueError, match=r"^vary: nothing to vary"):
         opt.problem_from(bare)
-    one = scenario_from_dict({"name": "t", "movers": [
-        {"name": "a", "body": PLANK, "poses": [[0, 0, 0], [1, 0, 0]]},
-        {"name": "b", "body": PLANK, "poses": [[0, 5, 0], [1, 5, 0]]}]})
+    one = scenario_from_dict(
+        {
+            "name": "t",
+            "movers": [
+                {"name": "a", "body": PLANK, "poses": [[0, 0, 0], [1, 0, 0]]},
+                {"name": "b", "body": PLANK, "poses": [[0, 5, 0], [1, 5, 0]]},
+            ],
+        }
+    )
     with pytest.raises(ValueError, match=r"^mover: required"):
         opt.problem_from(one, vary="weights")
 
 
-@pytest.mark.parametrize(("table", "field", "needle"), [
-    ({"vary": {"e": [0, 1]}}, "optimize.vary.e[0]", "must be > 0, got 0"),
-    ({"vary": {"weights": [2, 1]}}, "optimize.vary.weights", "need lo < hi"),
-    ({"vary": {"poses[3]": {"y": [0, 1]}}}, "optimize.vary.poses[3]", "no control pose 3"),
-    ({"objective": "area", "vary": {"weights": True}}, "optimize.objective", "'area'"),
-    ({"clearance": -1, "vary": {"weights": True}}, "optimize.clearance", "-1"),
-    ({"budget": 0, "vary": {"weights": True}}, "optimize.budget", "got 0"),
-])
+@pytest.mark.parametrize(
+    ("table", "field", "needle"),
+    [
+        ({"vary": {"e": [0, 1]}}, "optimize.vary.e[0]", "must be > 0, got 0"),
+        ({"vary": {"weights": [2, 1]}}, "optimize.vary.weights", "need lo < hi"),
+        ({"vary": {"poses[3]": {"y": [0, 1]}}}, "optimize.vary.poses[3]", "no control pose 3"),
+        ({"objective": "area", "vary": {"weights": True}}, "optimize.objective", "'area'"),
+        ({"clearance": -1, "vary": {"weights": True}}, "optimize.clearance", "-1"),
+        ({"budget": 0, "vary": {"weights": True}}, "optimize.budget", "got 0"),
+    ],
+)
 def test_bad_optimize_tables_name_the_field(table, field, needle):
-    data = {"name": "t", "movers": [{"name": "plank", "body": PLANK,
-                                     "poses": [[0, 0, 0], [10, 4, 0], [20, 0, 0]]}],
-            "optimize": table}
+    data = {
+        "name": "t",
+        "movers": [{"name": "plank", "body": PLANK, "poses": [[0, 0, 0], [10, 4, 0], [20, 0, 0]]}],
+        "optimize": table,
+    }
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(data, source="x.toml")
     err = info.value
@@ -127,8 +149,11 @@ def test_weight_ranges_beyond_the_supported_ratio_are_refused_when_parsed():
     from shapemotion.model import LIMITS
 
     assert LIMITS["weight_ratio"] == 1e4
-    with pytest.raises(LimitError, match=r"^vary: weights=1e-06:1e\+06 lets weights differ "
-                                         r"by a factor of 1e\+12 .* supported ratio of 10000"):
+    with pytest.raises(
+        LimitError,
+        match=r"^vary: weights=1e-06:1e\+06 lets weights differ "
+        r"by a factor of 1e\+12 .* supported ratio of 10000",
+    ):
         opt.parse_vary(["weights=1e-6:1e6"])
     # The ratio is max(hi, 1) / min(lo, 1): 0.01:100 reaches 1e4 exactly (allowed) ...
     assert opt.parse_vary(["weights=0.01:100"]).weights == (0.01, 100.0)

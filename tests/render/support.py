@@ -61,13 +61,16 @@ def assert_figure(data: bytes, size=None, min_colours: int = 50) -> None:
 
 
 def _inside(bb, canvas, tol=0.5) -> bool:
-    return (bb.x0 >= canvas.x0 - tol and bb.y0 >= canvas.y0 - tol and bb.x1 <= canvas.x1 + tol
-            and bb.y1 <= canvas.y1 + tol)
+    return (
+        bb.x0 >= canvas.x0 - tol
+        and bb.y0 >= canvas.y0 - tol
+        and bb.x1 <= canvas.x1 + tol
+        and bb.y1 <= canvas.y1 + tol
+    )
 
 
 def _apart(a, b, tol=0.5) -> bool:
-    return (a.x1 <= b.x0 + tol or b.x1 <= a.x0 + tol or a.y1 <= b.y0 + tol
-            or b.y1 <= a.y0 + tol)
+    return a.x1 <= b.x0 + tol or b.x1 <= a.x0 + tol or a.y1 <= b.y0 + tol or b.y1 <= a.y0 + tol
 
 
 def layout_problems(fig) -> list[str]:
@@ -88,22 +91,33 @@ def layout_problems(fig) -> list[str]:
         bb = t.get_window_extent(r)
         if not _inside(bb, canvas):
             out.append(f"text {t.get_text()[:30]!r} {bb.bounds} outside the canvas")
-        out += [f"text {t.get_text()[:30]!r} over axes {k}" for k, d in enumerate(data)
-                if not _apart(bb, d)]
+        out += [
+            f"text {t.get_text()[:30]!r} over axes {k}"
+            for k, d in enumerate(data)
+            if not _apart(bb, d)
+        ]
     for ax, leg in [(ax, ax.get_legend()) for ax in axes] + [(axes[0], g) for g in fig.legends]:
         if leg is None:
             continue
         bb = leg.get_window_extent(r)
         if not _inside(bb, canvas):
             out.append(f"legend of {ax.get_title()[:20]!r} {bb.bounds} outside the canvas")
-        out += [f"legend of {ax.get_title()[:20]!r} over axes {k}"
-                for k, d in enumerate(data) if not _apart(bb, d)]
-        out += [f"legend of {ax.get_title()[:20]!r} over {t.get_text()[:20]!r}"
-                for t in texts if not _apart(bb, t.get_window_extent(r))]
+        out += [
+            f"legend of {ax.get_title()[:20]!r} over axes {k}"
+            for k, d in enumerate(data)
+            if not _apart(bb, d)
+        ]
+        out += [
+            f"legend of {ax.get_title()[:20]!r} over {t.get_text()[:20]!r}"
+            for t in texts
+            if not _apart(bb, t.get_window_extent(r))
+        ]
         labels = [a.get_xaxis().label for a in axes] + [a.get_yaxis().label for a in axes]
-        out += [f"legend of {ax.get_title()[:20]!r} over label {lab.get_text()!r}"
-                for lab in labels if lab.get_text() and
-                not _apart(bb, lab.get_window_extent(r), tol=-1.0)]
+        out += [
+            f"legend of {ax.get_title()[:20]!r} over label {lab.get_text()!r}"
+            for lab in labels
+            if lab.get_text() and not _apart(bb, lab.get_window_extent(r), tol=-1.0)
+        ]
         for a, d in zip(axes, data, strict=True):
             # Only the drawn ticks: matplotlib also lists labels of ticks beyond the limits.
             ticks = [(t, t.get_window_extent(r)) for t in a.get_xticklabels() + a.get_yticklabels()]

@@ -19,10 +19,12 @@ def study_records():
     for wts in ("1,1,1", "1,5,1"):
         for e in (0.1, 0.5, 1.0):
             bad = e == 1.0
-            points.append(StudyPoint("plank", e, wts, "start", bad, -0.2 if bad else 0.3 + e,
-                                     70 + 10 * e))
-            traces.append(MotionTrace("plank", e, wts, bad,
-                                      np.column_stack([xs, np.sin(xs / 3) * (1 + e)])))
+            points.append(
+                StudyPoint("plank", e, wts, "start", bad, -0.2 if bad else 0.3 + e, 70 + 10 * e)
+            )
+            traces.append(
+                MotionTrace("plank", e, wts, bad, np.column_stack([xs, np.sin(xs / 3) * (1 + e)]))
+            )
     points.append(StudyPoint("plank", 0.3, "1,0.25,1", "start", None, None, None))  # failed
     return points, traces
 
@@ -38,8 +40,9 @@ def test_compare_png_is_a_figure():
     assert_figure(compare_png(points, traces, post_scenario(1.0)))
 
 
-@pytest.mark.parametrize(("size", "dpi"), [((1500, 520), 100), ((900, 400), 100),
-                                           ((3000, 1000), 200)])
+@pytest.mark.parametrize(
+    ("size", "dpi"), [((1500, 520), 100), ((900, 400), 100), ((3000, 1000), 200)]
+)
 def test_compare_layout(size, dpi):
     points, traces = study_records()
     fig = compare.build_figure(points, traces, post_scenario(1.0), size=size, dpi=dpi)

@@ -95,8 +95,15 @@ def test_legend_explains_every_mark(hit):
     anim = gif.Animation(Scene(hit), np.linspace(0, 1, 3), size, 100)
     assert anim.legend is not None
     labels = [it.label for row in anim.legend.rows for _, it in row]
-    assert {"plank", "control poses", "principal axes (a, b)", "obstacle",
-            "obstacle in contact", "contact point", "prop"} <= set(labels)
+    assert {
+        "plank",
+        "control poses",
+        "principal axes (a, b)",
+        "obstacle",
+        "obstacle in contact",
+        "contact point",
+        "prop",
+    } <= set(labels)
     f = frames_rgb(render_gif(hit, frames=3, size=size, progress=False))
     top = anim.raster.axes_box[3]  # below the axes' data area
     for frame in f:
@@ -166,8 +173,9 @@ def test_trail_is_continuous_between_sparse_frames(hit):
     region = hit.movers[0].swept.geometry.buffer(-0.12)  # a few pixels inside the edge
     m = Image.new("L", size, 0)
     for poly in getattr(region, "geoms", [region]):
-        ImageDraw.Draw(m).polygon(raster.px(np.asarray(poly.exterior.coords)).ravel().tolist(),
-                                  fill=1)
+        ImageDraw.Draw(m).polygon(
+            raster.px(np.asarray(poly.exterior.coords)).ravel().tolist(), fill=1
+        )
     inside = np.asarray(m).astype(bool)
     assert inside.sum() > 1500
     assert mask(f, "background")[inside].sum() == 0
@@ -187,11 +195,16 @@ def test_gif_encoded_in_chunks_equals_one_piece(hit, monkeypatch):
 
 def test_two_movers_segment_wall_and_palette_colours():
     d = DEG
-    a = Mover("a", Box((2.0, 0.4)), ((0, 0, 0), (6, 3, -20 * d), (10, 0, -40 * d)),
-              (1.0, 1.0, 1.0))
+    a = Mover("a", Box((2.0, 0.4)), ((0, 0, 0), (6, 3, -20 * d), (10, 0, -40 * d)), (1.0, 1.0, 1.0))
     b = Mover("b", Box((1.0, 0.5)), ((0, 6, 0), (10, 6, 30 * d)), (1.0, 1.0), e=0.5)
-    sc = Scenario("two", (a, b), (Obstacle("wall", Segment((-2, -2), (12, -2))),
-                                  Obstacle("cap", Segment((-2, 8), (12, 8), 0.2))))
+    sc = Scenario(
+        "two",
+        (a, b),
+        (
+            Obstacle("wall", Segment((-2, -2), (12, -2))),
+            Obstacle("cap", Segment((-2, 8), (12, 8), 0.2)),
+        ),
+    )
     res = run_scenario(sc, measures=False)
     f = frames_rgb(render_gif(res, frames=5, size=(160, 140), progress=False))
     for name in ("mover", "mover2", "trail", "trail2", "obstacle", "obstacle_edge"):
@@ -229,11 +242,20 @@ def test_gif_progress_bar(hit, capsys):
     assert "render:" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize(("kw", "msg"), [
-    ({"frames": 0}, "frames"), ({"frames": 2.5}, "frames"), ({"fps": 0}, "fps"),
-    ({"size": (600,)}, "size"), ({"size": (8, 600)}, r"size\[0\]"), ({"dpi": -1}, "dpi"),
-    ({"size": (600, 4097)}, r"size\[1\]"), ({"frames": 5001}, "frames"), ({"dpi": 1201}, "dpi"),
-])
+@pytest.mark.parametrize(
+    ("kw", "msg"),
+    [
+        ({"frames": 0}, "frames"),
+        ({"frames": 2.5}, "frames"),
+        ({"fps": 0}, "fps"),
+        ({"size": (600,)}, "size"),
+        ({"size": (8, 600)}, r"size\[0\]"),
+        ({"dpi": -1}, "dpi"),
+        ({"size": (600, 4097)}, r"size\[1\]"),
+        ({"frames": 5001}, "frames"),
+        ({"dpi": 1201}, "dpi"),
+    ],
+)
 def test_gif_rejects_bad_options(hit, kw, msg):
     with pytest.raises(ValueError, match=msg):
         render_gif(hit, progress=False, **kw)

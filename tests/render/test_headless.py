@@ -30,8 +30,13 @@ print("ok", len(gif))
 
 def test_renders_without_display_or_backend():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MPLBACKEND")}
-    proc = subprocess.run(["env", "-u", "DISPLAY", "-u", "MPLBACKEND", sys.executable, "-c",
-                           HEADLESS], cwd=ROOT, env=env, capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(
+        ["env", "-u", "DISPLAY", "-u", "MPLBACKEND", sys.executable, "-c", HEADLESS],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("ok")

@@ -19,8 +19,9 @@ def runs():
 
 def series():
     # Baseline infeasible (it hits the post), a denominator failure, then feasible points.
-    return EvaluationSeries([0, 1, 2, 3, 4], [80.0, None, 75.0, 72.5, float("nan")],
-                            [False, False, True, True, False])
+    return EvaluationSeries(
+        [0, 1, 2, 3, 4], [80.0, None, 75.0, 72.5, float("nan")], [False, False, True, True, False]
+    )
 
 
 def test_series_stores_none_and_nan_as_nan():
@@ -41,22 +42,37 @@ def test_optimize_png_is_a_figure(runs):
     assert_figure(optimize_png(baseline=base, best=None, **kw))
 
 
-@pytest.mark.parametrize(("size", "dpi"), [((1400, 600), 100), ((900, 500), 100),
-                                           ((2800, 1200), 200)])
+@pytest.mark.parametrize(
+    ("size", "dpi"), [((1400, 600), 100), ((900, 500), 100), ((2800, 1200), 200)]
+)
 def test_optimize_layout_keeps_panel_a_readable(runs, size, dpi):
     """No title or legend over data or labels (panel (a)'s legend used to touch
     its x label), and panel (a) keeps at least half the figure's height."""
     base, best = runs
-    fig = optimize_plot.build_figure(baseline=base, best=best, mover="plank", history=series(),
-                                     objective="swept_area", clearance=0.1, size=size, dpi=dpi)
+    fig = optimize_plot.build_figure(
+        baseline=base,
+        best=best,
+        mover="plank",
+        history=series(),
+        objective="swept_area",
+        clearance=0.1,
+        size=size,
+        dpi=dpi,
+    )
     assert layout_problems(fig) == []
     assert fig.axes[0].get_position().height > 0.5
 
 
 def test_best_feasible_so_far_is_a_running_minimum(runs):
     base, best = runs
-    fig = optimize_plot.build_figure(baseline=base, best=best, mover="plank", history=series(),
-                                     objective="swept_area", clearance=0.1)
+    fig = optimize_plot.build_figure(
+        baseline=base,
+        best=best,
+        mover="plank",
+        history=series(),
+        objective="swept_area",
+        clearance=0.1,
+    )
     (step,) = [ln for ln in fig.axes[1].get_lines() if ln.get_label() == "best feasible so far"]
     x, y = step.get_data()
     # feasible: 75 at 2 and 72.5 at 3 (evaluations 0 and 1 are infeasible)

@@ -30,10 +30,18 @@ def test_png_without_measures():
     assert_figure(render_png(res, size=(300, 240)), (300, 240))
 
 
-@pytest.mark.parametrize(("size", "dpi"), [
-    ((400, 300), 100), ((900, 700), 100), ((4096, 4096), 1200), ((1600, 400), 100),
-    ((300, 900), 100), ((4096, 2048), 100), ((640, 480), 300),
-])
+@pytest.mark.parametrize(
+    ("size", "dpi"),
+    [
+        ((400, 300), 100),
+        ((900, 700), 100),
+        ((4096, 4096), 1200),
+        ((1600, 400), 100),
+        ((300, 900), 100),
+        ((4096, 2048), 100),
+        ((640, 480), 300),
+    ],
+)
 def test_png_title_and_legend_inside_the_canvas_and_off_the_data(hit, size, dpi):
     fig = png.build_figure(hit, size=size, dpi=dpi)
     assert layout_problems(fig) == []
@@ -45,8 +53,7 @@ def test_png_title_and_legend_inside_the_canvas_and_off_the_data(hit, size, dpi)
     assert (x1 - x0) / bb.width == pytest.approx((y1 - y0) / bb.height, rel=1e-3)
 
 
-@pytest.mark.parametrize(("size", "dpi"), [((16, 16), 100), ((200, 150), 100),
-                                           ((100, 80), 1200)])
+@pytest.mark.parametrize(("size", "dpi"), [((16, 16), 100), ((200, 150), 100), ((100, 80), 1200)])
 def test_png_too_small_for_a_legend_keeps_the_data(hit, size, dpi):
     """Thumbnails leave out the legend (and the title where it cannot fit)
     rather than squeezing the axes to nothing or cutting text."""
@@ -71,8 +78,9 @@ def test_png_equal_scales_show_everything(hit):
 def many_posts(n: int) -> Scenario:
     """A plank passing above a 200-column field of n small circles."""
     k = np.arange(n)
-    posts = tuple(Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05))
-                  for i in k)
+    posts = tuple(
+        Obstacle(f"p{i}", Circle((0.2 * (i % 200), -2.0 - 0.2 * (i // 200)), 0.05)) for i in k
+    )
     plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 2.0, 0.0), (40.0, 2.0, 0.0)), (1.0, 1.0))
     return Scenario("posts", (plank,), posts)
 
@@ -95,15 +103,18 @@ def test_obstacles_are_one_collection_each_kind(hit):
     res = run_scenario(many_posts(300), measures=False)
     ax = png.build_figure(res, size=(400, 300)).axes[0]
     assert len(ax.patches) == 0  # no patch per obstacle
-    polys = [c for c in ax.collections if isinstance(c, PolyCollection)
-             and len(c.get_paths()) == 300]
+    polys = [
+        c for c in ax.collections if isinstance(c, PolyCollection) and len(c.get_paths()) == 300
+    ]
     assert len(polys) == 1
 
 
 def test_touched_thin_wall_gets_a_wide_vermillion_edge():
     plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 0.0, 0.0), (20.0, 0.0, 0.0)), (1.0, 1.0))
-    walls = (Obstacle("thin", Box((0.01, 6.0), center=(10.0, 0.0))),
-             Obstacle("far", Box((0.01, 6.0), center=(30.0, 0.0))))
+    walls = (
+        Obstacle("thin", Box((0.01, 6.0), center=(10.0, 0.0))),
+        Obstacle("far", Box((0.01, 6.0), center=(30.0, 0.0))),
+    )
     res = run_scenario(Scenario("thin", (plank,), walls), measures=False)
     ax = png.build_figure(res, size=(500, 300)).axes[0]
     (coll,) = [c for c in ax.collections if len(c.get_paths()) == 2]

@@ -46,8 +46,14 @@ from shapemotion.scenario import (
 def test_the_shipped_scenarios_are_there():
     names = {p.stem for p in SCENARIOS}
     assert names >= {
-        "paper-two-poses", "paper-three-poses", "three-pose-post", "narrow-gap", "l-notch",
-        "thin-wall", "crates", "corridor-bend",
+        "paper-two-poses",
+        "paper-three-poses",
+        "three-pose-post",
+        "narrow-gap",
+        "l-notch",
+        "thin-wall",
+        "crates",
+        "corridor-bend",
     }
 
 
@@ -85,7 +91,9 @@ def test_error_string_has_file_field_and_message():
     exc = ScenarioError("scenarios/x.toml", "movers[0].weights[1]", "must be > 0, got -1")
     assert str(exc) == "scenarios/x.toml: movers[0].weights[1]: must be > 0, got -1"
     assert (exc.file, exc.field, exc.message) == (
-        "scenarios/x.toml", "movers[0].weights[1]", "must be > 0, got -1"
+        "scenarios/x.toml",
+        "movers[0].weights[1]",
+        "must be > 0, got -1",
     )
     assert str(ScenarioError("x.toml", None, "no such file")) == "x.toml: no such file"
 
@@ -168,13 +176,30 @@ def test_mapping_to_the_model():
             {"name": "s", "type": "segment", "a": [0, 0], "b": [1, 1], "radius": 0.1},
             {"name": "e", "type": "ellipse", "a": 2, "b": 1, "segments": 16, "angle": 45},
         ],
-        "props": [{"name": "crate", "type": "box", "size": [1, 1], "center": [12, 6],
-                   "mass": 2, "friction": 0.5, "elasticity": 0.25}],
+        "props": [
+            {
+                "name": "crate",
+                "type": "box",
+                "size": [1, 1],
+                "center": [12, 6],
+                "mass": 2,
+                "friction": 0.5,
+                "elasticity": 0.25,
+            }
+        ],
         "playback": {"duration": 2, "steps": 50, "tolerance": 0.01, "gravity": [0, -9.81]},
         "study": {"e": [0.1, 1], "weights": [[1, 1, 1], [1, 5, 1]], "frame": "start"},
-        "optimize": {"objective": "path_length", "clearance": 0.1, "budget": 20, "seed": 3,
-                     "vary": {"weights": True, "e": [0.05, 1.0],
-                              "poses[1]": {"x": [4, 12], "theta": [-60, 0]}}},
+        "optimize": {
+            "objective": "path_length",
+            "clearance": 0.1,
+            "budget": 20,
+            "seed": 3,
+            "vary": {
+                "weights": True,
+                "e": [0.05, 1.0],
+                "poses[1]": {"x": [4, 12], "theta": [-60, 0]},
+            },
+        },
     }
     sc = scenario_from_dict(data)
     m = sc.movers[0]
@@ -193,9 +218,14 @@ def test_mapping_to_the_model():
     assert sc.playback == Playback(2.0, 50, 0.01, (0.0, -9.81))
     assert sc.study == Study((0.1, 1.0), ((1.0, 1.0, 1.0), (1.0, 5.0, 1.0)), ("start",), None)
     assert sc.optimize == Optimize(
-        mover=None, weights=DEFAULT_WEIGHT_RANGE, e=(0.05, 1.0),
+        mover=None,
+        weights=DEFAULT_WEIGHT_RANGE,
+        e=(0.05, 1.0),
         poses=(VaryPose(1, x=(4.0, 12.0), theta=(math.radians(-60), 0.0)),),
-        objective="path_length", clearance=0.1, budget=20, seed=3,
+        objective="path_length",
+        clearance=0.1,
+        budget=20,
+        seed=3,
     )
     assert (sc.name, sc.description, sc.source) == ("demo", "d", None)
 
@@ -248,9 +278,11 @@ def test_loading_does_not_modify_the_input():
 
 def test_study_and_optimize_mover_by_name():
     rod = {**copy.deepcopy(PLANK), "name": "rod", "poses": [[0, 0, 0], [5, 0, 10]]}
-    data = {"movers": [copy.deepcopy(PLANK), rod],
-            "study": {"mover": "rod", "weights": [[1, 2]]},
-            "optimize": {"mover": "rod", "vary": {"poses[1]": {"y": [-1, 1]}}}}
+    data = {
+        "movers": [copy.deepcopy(PLANK), rod],
+        "study": {"mover": "rod", "weights": [[1, 2]]},
+        "optimize": {"mover": "rod", "vary": {"poses[1]": {"y": [-1, 1]}}},
+    }
     sc = scenario_from_dict(data)
     assert sc.study.mover == "rod" and sc.optimize.mover == "rod"
     data["optimize"]["vary"] = {"poses[2]": {"y": [-1, 1]}}
@@ -282,11 +314,17 @@ def test_study_and_optimize_mover_by_name():
         ({"body": {"type": "box", "size": [4, -1]}}, "movers[0].body.size[1]", "must be > 0"),
         ({"body": {"type": "box", "size": [4]}}, "movers[0].body.size", "[x, y] (2 numbers)"),
         ({"body": {"type": "ellipse", "a": 0, "b": 1}}, "movers[0].body.a", "must be > 0"),
-        ({"body": {"type": "ellipse", "a": 1, "b": 1, "segments": 2}},
-         "movers[0].body.segments", "must be >= 3"),
+        (
+            {"body": {"type": "ellipse", "a": 1, "b": 1, "segments": 2}},
+            "movers[0].body.segments",
+            "must be >= 3",
+        ),
         ({"body": {"type": "bx", "size": [1, 1]}}, "movers[0].body.type", "(did you mean 'box'?)"),
-        ({"body": {"type": "segment", "a": [0, 0], "b": [1, 0]}}, "movers[0].body.type",
-         "a segment has no area"),
+        (
+            {"body": {"type": "segment", "a": [0, 0], "b": [1, 0]}},
+            "movers[0].body.type",
+            "a segment has no area",
+        ),
         ({"body": "box"}, "movers[0].body", "must be a table, got 'box' (a string)"),
         ({"body": {"type": "box", "size": [1e-300, 1]}}, "movers[0].body", "degenerate"),
         ({"poses": [[0, 0, 0], [1, 0, 1e10]]}, "movers[0].poses[1][2]", "at most 1e+09"),
@@ -329,8 +367,11 @@ def test_nan_and_inf_literals_in_a_file(tmp_path):
 
 def test_duplicate_names_across_kinds():
     data = one_mover() | {"props": [{"name": "plank", "type": "box", "size": [1, 1]}]}
-    with pytest.raises(ScenarioError, match=r"props\[0\]\.name: duplicate name 'plank' "
-                                            r"\(already used by movers\[0\]\)"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"props\[0\]\.name: duplicate name 'plank' "
+        r"\(already used by movers\[0\]\)",
+    ):
         scenario_from_dict(data)
     data = {"movers": [copy.deepcopy(PLANK), copy.deepcopy(PLANK)]}
     with pytest.raises(ScenarioError, match=r"movers\[1\]\.name: duplicate name"):
@@ -354,20 +395,56 @@ def test_either_winding_is_accepted():
     ("limit", "value", "data", "field"),
     [
         ("movers", 1, {"movers": [PLANK, {**PLANK, "name": "b"}]}, "movers"),
-        ("obstacles", 1, one_mover() | {"obstacles": [
-            {"name": f"o{i}", "type": "circle", "center": [0, 0], "radius": 1} for i in range(2)
-        ]}, "obstacles"),
-        ("props", 1, one_mover() | {"props": [
-            {"name": f"p{i}", "type": "circle", "center": [0, 0], "radius": 1} for i in range(2)
-        ]}, "props"),
-        ("vertices", 4, one_mover(body={"type": "polygon", "vertices": [
-            [0, 0], [1, 0], [2, 1], [1, 2], [0, 1]]}), "movers[0].body.vertices"),
+        (
+            "obstacles",
+            1,
+            one_mover()
+            | {
+                "obstacles": [
+                    {"name": f"o{i}", "type": "circle", "center": [0, 0], "radius": 1}
+                    for i in range(2)
+                ]
+            },
+            "obstacles",
+        ),
+        (
+            "props",
+            1,
+            one_mover()
+            | {
+                "props": [
+                    {"name": f"p{i}", "type": "circle", "center": [0, 0], "radius": 1}
+                    for i in range(2)
+                ]
+            },
+            "props",
+        ),
+        (
+            "vertices",
+            4,
+            one_mover(
+                body={"type": "polygon", "vertices": [[0, 0], [1, 0], [2, 1], [1, 2], [0, 1]]}
+            ),
+            "movers[0].body.vertices",
+        ),
         ("samples", 50, one_mover(samples=51), "movers[0].samples"),
         ("steps", 10, one_mover() | {"playback": {"steps": 11}}, "playback.steps"),
-        ("convex_pieces", 3, one_mover() | {"obstacles": [
-            {"name": f"l{i}", "type": "polygon",
-             "vertices": [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]} for i in range(2)
-        ]}, "obstacles[1]"),
+        (
+            "convex_pieces",
+            3,
+            one_mover()
+            | {
+                "obstacles": [
+                    {
+                        "name": f"l{i}",
+                        "type": "polygon",
+                        "vertices": [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]],
+                    }
+                    for i in range(2)
+                ]
+            },
+            "obstacles[1]",
+        ),
     ],
 )
 def test_resource_limits(set_limit, limit, value, data, field):
@@ -388,13 +465,65 @@ def test_huge_file_is_refused(tmp_path, set_limit):
 
 # --------------------------------------------------------------------------- fuzzing
 
-KEYS = ["name", "description", "movers", "obstacles", "props", "playback", "study", "optimize",
-        "body", "poses", "weights", "e", "frame", "frames", "samples", "type", "size", "center",
-        "angle", "vertices", "a", "b", "radius", "segments", "mass", "friction", "elasticity",
-        "duration", "steps", "tolerance", "gravity", "mover", "objective", "clearance",
-        "budget", "seed", "vary", "poses[0]", "poses[1]", "x", "y", "theta"]
-WORDS = ["box", "polygon", "ellipse", "circle", "segment", "start", "world", "plank", "post",
-         "swept_area", "", " ", "poses[1]"]
+KEYS = [
+    "name",
+    "description",
+    "movers",
+    "obstacles",
+    "props",
+    "playback",
+    "study",
+    "optimize",
+    "body",
+    "poses",
+    "weights",
+    "e",
+    "frame",
+    "frames",
+    "samples",
+    "type",
+    "size",
+    "center",
+    "angle",
+    "vertices",
+    "a",
+    "b",
+    "radius",
+    "segments",
+    "mass",
+    "friction",
+    "elasticity",
+    "duration",
+    "steps",
+    "tolerance",
+    "gravity",
+    "mover",
+    "objective",
+    "clearance",
+    "budget",
+    "seed",
+    "vary",
+    "poses[0]",
+    "poses[1]",
+    "x",
+    "y",
+    "theta",
+]
+WORDS = [
+    "box",
+    "polygon",
+    "ellipse",
+    "circle",
+    "segment",
+    "start",
+    "world",
+    "plank",
+    "post",
+    "swept_area",
+    "",
+    " ",
+    "poses[1]",
+]
 
 toml_scalars = st.one_of(
     st.booleans(),
@@ -410,8 +539,10 @@ toml_scalars = st.one_of(
 )
 toml_values = st.recursive(
     toml_scalars,
-    lambda inner: st.lists(inner, max_size=5)
-    | st.dictionaries(st.sampled_from(KEYS) | st.text(max_size=6), inner, max_size=4),
+    lambda inner: (
+        st.lists(inner, max_size=5)
+        | st.dictionaries(st.sampled_from(KEYS) | st.text(max_size=6), inner, max_size=4)
+    ),
     max_leaves=12,
 )
 
@@ -437,14 +568,24 @@ def _bases() -> list[dict]:
     for p in SCENARIOS:
         with p.open("rb") as fh:
             out.append(tomllib.load(fh))
-    out.append(one_mover(weights=[1, 2, 1], e=0.5) | {
-        "obstacles": [{"name": "s", "type": "segment", "a": [0, 0], "b": [1, 1]},
-                      {"name": "e", "type": "ellipse", "a": 1, "b": 0.5, "segments": 8}],
-        "props": [{"name": "c", "type": "circle", "center": [9, 9], "radius": 1, "mass": 2}],
-        "playback": {"steps": 10, "tolerance": 0.01, "gravity": [0, -1]},
-        "optimize": {"vary": {"weights": True, "e": [0.1, 1],
-                              "poses[1]": {"x": [0, 1], "theta": [-10, 10]}}},
-    })
+    out.append(
+        one_mover(weights=[1, 2, 1], e=0.5)
+        | {
+            "obstacles": [
+                {"name": "s", "type": "segment", "a": [0, 0], "b": [1, 1]},
+                {"name": "e", "type": "ellipse", "a": 1, "b": 0.5, "segments": 8},
+            ],
+            "props": [{"name": "c", "type": "circle", "center": [9, 9], "radius": 1, "mass": 2}],
+            "playback": {"steps": 10, "tolerance": 0.01, "gravity": [0, -1]},
+            "optimize": {
+                "vary": {
+                    "weights": True,
+                    "e": [0.1, 1],
+                    "poses[1]": {"x": [0, 1], "theta": [-10, 10]},
+                }
+            },
+        }
+    )
     return out
 
 
@@ -509,8 +650,10 @@ def test_a_million_obstacles_are_refused_before_parsing(tmp_path, inline):
     elapsed = time.perf_counter() - start
     assert elapsed < 5.0
     assert info.value.field == "obstacles"
-    assert info.value.message == (f"at most {LIMITS['obstacles']} obstacles allowed (the "
-                                  f"obstacles limit), the file has {n} {how}")
+    assert info.value.message == (
+        f"at most {LIMITS['obstacles']} obstacles allowed (the "
+        f"obstacles limit), the file has {n} {how}"
+    )
 
 
 def test_the_prescan_does_not_count_braces_of_other_tables(tmp_path, set_limit):
@@ -520,8 +663,8 @@ def test_the_prescan_does_not_count_braces_of_other_tables(tmp_path, set_limit):
     text = (
         'obstacles = [{ name = "a", type = "circle", center = [5, 5], radius = 1 },\n'
         '             { name = "b", type = "circle", center = [9, 9], radius = 1 }]\n\n'
-        + MOVER_TOML +
-        '\n[[props]]\nname = "c"\ntype = "box"\nsize = [1, 1]\ncenter = [20, 20]\n\n'
+        + MOVER_TOML
+        + '\n[[props]]\nname = "c"\ntype = "box"\nsize = [1, 1]\ncenter = [20, 20]\n\n'
         '[optimize]\n[optimize.vary]\n"poses[1]" = { x = [8, 12] }\n'
     )
     sc = load_text(tmp_path, text)
@@ -540,8 +683,9 @@ def test_loading_computes_each_body_frame_once(monkeypatch):
     real = shapes.inertia_ellipse
     monkeypatch.setattr(shapes, "inertia_ellipse", lambda v: calls.append(1) or real(v))
     body = {"type": "box", "size": [4.0, 0.4125]}  # a size no other test uses: not cached
-    scenario_from_dict(one_mover(body=body) | {"study": {"e": [0.2, 0.5, 1.0],
-                                                         "weights": [[1, 2, 1], [1, 1, 1]]}})
+    scenario_from_dict(
+        one_mover(body=body) | {"study": {"e": [0.2, 0.5, 1.0], "weights": [[1, 2, 1], [1, 1, 1]]}}
+    )
     assert len(calls) == 1
 
 

@@ -78,8 +78,9 @@ def test_the_preflight_grid_is_finer_than_few_samples():
 
 
 def test_mover_problem_uses_the_body_e_unless_told():
-    plank = Mover("plank", Box((4.0, 0.4)), ((0.0, 0.0, 0.0), (10.0, 0.0, math.radians(150))),
-                  (1.0, 0.25))
+    plank = Mover(
+        "plank", Box((4.0, 0.4)), ((0.0, 0.0, 0.0), (10.0, 0.0, math.radians(150))), (1.0, 0.25)
+    )
     square = Mover("sq", Box((1.0, 1.0)), plank.poses, plank.weights)
     assert mover_problem(plank) is not None  # body e = 0.1
     assert mover_problem(square) is None  # body e = 1: f_y <= 1, W never crosses 0
@@ -89,27 +90,32 @@ def test_mover_problem_uses_the_body_e_unless_told():
 
 def test_the_study_limit_message_names_the_limit():
     # Issue 13, item 11: 10 e values x 26 weight lists = 260 > 256 motions.
-    data = one_mover() | {"study": {"e": [0.1 * k for k in range(1, 11)],
-                                    "weights": [[1, 1 + k, 1] for k in range(26)]}}
+    data = one_mover() | {
+        "study": {
+            "e": [0.1 * k for k in range(1, 11)],
+            "weights": [[1, 1 + k, 1] for k in range(26)],
+        }
+    }
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(data)
     assert info.value.field == "study"
     assert info.value.message.startswith(
         f"describes 260 motions, more than the limit of {LIMITS['study_points']} motions per "
-        f"study (the study-points limit)")
+        f"study (the study-points limit)"
+    )
 
 
 def test_preflight_evaluates_the_movers_kind():
     # Two poses, degree 1, knots 0 0 1 1: the B-spline is the two-pose motion, so the
     # pole of test_denominator_error_names_the_pair is there too, named by its span.
-    data = one_mover(poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.25], e=0.1,
-                     motion="bspline", degree=1)
+    data = one_mover(
+        poses=[[0, 0, 0], [10, 0, 150]], weights=[1, 0.25], e=0.1, motion="bspline", degree=1
+    )
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(data)
     assert info.value.field == "movers[0].weights" and "span" in info.value.message
     # The same poses as keyframes: no weights, so no pole; the motion loads.
-    ok = scenario_from_dict(one_mover(poses=[[0, 0, 0], [10, 0, 150]], e=0.1,
-                                      motion="through"))
+    ok = scenario_from_dict(one_mover(poses=[[0, 0, 0], [10, 0, 150]], e=0.1, motion="through"))
     assert ok.movers[0].motion == "through" and ok.movers[0].weights == (1.0, 1.0)
 
 

@@ -58,14 +58,18 @@ def test_every_shape_key_is_in_its_row_of_the_shapes_table():
     # The shapes table is written by hand; each type's row must name all its keys
     # (from scenario.keys, which the loader reads) and the roles that allow it.
     table = DOCS.split("## Shapes", 1)[1].split("\n## ", 1)[0]
-    rows = {line.split("|")[1].strip().strip("`"): line for line in table.splitlines()
-            if line.startswith("| `") and not line.startswith("| `type`")}
+    rows = {
+        line.split("|")[1].strip().strip("`"): line
+        for line in table.splitlines()
+        if line.startswith("| `") and not line.startswith("| `type`")
+    }
     assert set(rows) == set(keys.SHAPES)
     for typ, spec in keys.SHAPES.items():
         assert all(f"`{k.name}" in rows[typ] for k in spec), typ
         roles = {"bodies": BODY_TYPES, "obstacles": OBSTACLE_TYPES, "props": PROP_TYPES}
         assert {r for r, types in roles.items() if typ in types} == {
-            r for r in roles if r in rows[typ].split("|")[-2]}, typ
+            r for r in roles if r in rows[typ].split("|")[-2]
+        }, typ
     assert all(f"`{o}`" in DOCS for o in OBJECTIVES)
 
 
@@ -80,7 +84,8 @@ def test_the_checked_in_schema_is_the_generated_one():
         path.write_text(schema_json(), encoding="utf-8")
     assert path.read_text(encoding="utf-8") == schema_json(), (
         "docs/scenario.schema.json is out of date: run "
-        "SHAPEMOTION_REGEN_DOCS=1 pytest tests/scenario/test_schema.py")
+        "SHAPEMOTION_REGEN_DOCS=1 pytest tests/scenario/test_schema.py"
+    )
 
 
 def test_the_docs_key_tables_are_the_generated_ones():
@@ -91,7 +96,8 @@ def test_the_docs_key_tables_are_the_generated_ones():
         text = render_docs(text)
     assert text == render_docs(text), (
         "a key table in docs/scenarios.md is out of date: run "
-        "SHAPEMOTION_REGEN_DOCS=1 pytest tests/scenario/test_schema.py")
+        "SHAPEMOTION_REGEN_DOCS=1 pytest tests/scenario/test_schema.py"
+    )
     # every generated table is shown once
     assert sorted(re.findall(r"<!-- keys: ([a-z.]+) -->", text)) == sorted(keys.TABLES)
 
@@ -163,6 +169,9 @@ def test_angles_are_held_to_the_angle_limit_by_loader_and_schema(value, ok):
     if ok:
         scenario_from_dict(data)
     else:
-        with pytest.raises(ScenarioError, match=r"movers\[0\]\.poses\[1\]\[2\]: must be at most "
-                                                r"1e\+06 degrees in magnitude \(the angle limit\)"):
+        with pytest.raises(
+            ScenarioError,
+            match=r"movers\[0\]\.poses\[1\]\[2\]: must be at most "
+            r"1e\+06 degrees in magnitude \(the angle limit\)",
+        ):
             scenario_from_dict(data)

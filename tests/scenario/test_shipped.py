@@ -26,8 +26,13 @@ def _poses(mover, n=2001, **kw):
     ell = geometry.inertia_ellipse(verts)
     principal = compose(mover.poses_array, ell.offset)
     e = kw.get("e", mover.e if mover.e is not None else ell.e)
-    out = casteljau(principal, np.linspace(0, 1, n), e=e,
-                    weights=kw.get("weights", mover.weights), frame=mover.frame)
+    out = casteljau(
+        principal,
+        np.linspace(0, 1, n),
+        e=e,
+        weights=kw.get("weights", mover.weights),
+        frame=mover.frame,
+    )
     return transform_points(compose(out, inverse(ell.offset)), verts)
 
 

@@ -42,8 +42,11 @@ def test_written_text_is_readable_toml():
     text = scenario_to_toml(sc)
     # tomli-w escapes quotes, backslashes, newlines and control characters (a tab may stay)
     assert 'description = "say \\"hi\\"\\\\\\n\tbye\\u0001"' in text
-    assert tomllib.loads(text)["movers"][0]["poses"] == [[2.0, 4.0, 0.0], [8.0, 15.0, -30.0],
-                                                          [20.0, 10.0, -60.0]]
+    assert tomllib.loads(text)["movers"][0]["poses"] == [
+        [2.0, 4.0, 0.0],
+        [8.0, 15.0, -30.0],
+        [20.0, 10.0, -60.0],
+    ]
     assert scenario_from_dict(tomllib.loads(text)) == sc
 
 
@@ -71,8 +74,10 @@ degrees = st.one_of(st.integers(-45, 45), st.floats(-45, 45, allow_nan=False))
 def star_polygon(draw):
     k = draw(st.integers(3, 9))
     radii = draw(st.lists(st.floats(0.5, 2.0), min_size=k, max_size=k))
-    verts = [[r * math.cos(2 * math.pi * i / k), r * math.sin(2 * math.pi * i / k)]
-             for i, r in enumerate(radii)]
+    verts = [
+        [r * math.cos(2 * math.pi * i / k), r * math.sin(2 * math.pi * i / k)]
+        for i, r in enumerate(radii)
+    ]
     return verts[::-1] if draw(st.booleans()) else verts
 
 
@@ -115,8 +120,11 @@ def scenario_dict(draw):
     movers = []
     for _ in range(n_movers):
         n = draw(st.integers(2, 4))
-        m = {"name": fresh("m"), "body": draw(shape_table(("box", "polygon", "ellipse"))),
-             "poses": [[draw(coord), draw(coord), draw(degrees)] for _ in range(n)]}
+        m = {
+            "name": fresh("m"),
+            "body": draw(shape_table(("box", "polygon", "ellipse"))),
+            "poses": [[draw(coord), draw(coord), draw(degrees)] for _ in range(n)],
+        }
         if draw(st.booleans()):
             m["weights"] = [draw(st.floats(0.5, 2.0)) for _ in range(n)]
         if draw(st.booleans()):
@@ -133,42 +141,63 @@ def scenario_dict(draw):
         data["description"] = draw(st.text(max_size=30))
     obstacles = []
     for _ in range(draw(st.integers(0, 3))):
-        obstacles.append({"name": fresh("o"), **draw(shape_table(
-            ("circle", "box", "polygon", "segment", "ellipse")))})
+        obstacles.append(
+            {
+                "name": fresh("o"),
+                **draw(shape_table(("circle", "box", "polygon", "segment", "ellipse"))),
+            }
+        )
     if obstacles or draw(st.booleans()):
         data["obstacles"] = obstacles
     props = []
     for _ in range(draw(st.integers(0, 2))):
         p = {"name": fresh("p"), **draw(shape_table(("box", "polygon", "ellipse", "circle")))}
         if draw(st.booleans()):
-            p |= {"mass": draw(positive), "friction": draw(st.floats(0, 1)),
-                  "elasticity": draw(st.floats(0, 1))}
+            p |= {
+                "mass": draw(positive),
+                "friction": draw(st.floats(0, 1)),
+                "elasticity": draw(st.floats(0, 1)),
+            }
         props.append(p)
     if props:
         data["props"] = props
     if draw(st.booleans()):
-        pb = {"duration": draw(positive), "tolerance": draw(st.floats(1e-6, 0.5)),
-              "gravity": [draw(coord), draw(coord)]}
+        pb = {
+            "duration": draw(positive),
+            "tolerance": draw(st.floats(1e-6, 0.5)),
+            "gravity": [draw(coord), draw(coord)],
+        }
         if draw(st.booleans()):
             pb["steps"] = draw(st.integers(1, 1000))
         data["playback"] = pb
     target = draw(st.sampled_from(movers))
     n = len(target["poses"])
     if draw(st.booleans()):
-        study = {"e": draw(st.lists(st.floats(0.05, 1.0), min_size=1, max_size=3)),
-                 "weights": [[draw(st.floats(0.5, 2.0)) for _ in range(n)]],
-                 "frames": draw(st.sampled_from([["start"], ["world"], ["start", "world"]]))}
+        study = {
+            "e": draw(st.lists(st.floats(0.05, 1.0), min_size=1, max_size=3)),
+            "weights": [[draw(st.floats(0.5, 2.0)) for _ in range(n)]],
+            "frames": draw(st.sampled_from([["start"], ["world"], ["start", "world"]])),
+        }
         if n_movers > 1 or draw(st.booleans()):
             study["mover"] = target["name"]
         data["study"] = study
     if draw(st.booleans()):
-        vary = {"weights": draw(st.one_of(st.just(True), st.just([0.2, 5.0]))),
-                "e": [0.05, draw(st.floats(0.1, 1.0))],
-                f"poses[{n - 1}]": {"x": [-1.0, 1.0], "theta": [draw(degrees), 90]}}
-        opt = {"vary": vary, "objective": draw(st.sampled_from(
-            ["swept_area", "object_norm_length", "path_length", "swept_overlap_area"])),
-            "clearance": draw(st.floats(0, 1)), "budget": draw(st.integers(1, 500)),
-            "seed": draw(st.integers(0, 2**32))}
+        vary = {
+            "weights": draw(st.one_of(st.just(True), st.just([0.2, 5.0]))),
+            "e": [0.05, draw(st.floats(0.1, 1.0))],
+            f"poses[{n - 1}]": {"x": [-1.0, 1.0], "theta": [draw(degrees), 90]},
+        }
+        opt = {
+            "vary": vary,
+            "objective": draw(
+                st.sampled_from(
+                    ["swept_area", "object_norm_length", "path_length", "swept_overlap_area"]
+                )
+            ),
+            "clearance": draw(st.floats(0, 1)),
+            "budget": draw(st.integers(1, 500)),
+            "seed": draw(st.integers(0, 2**32)),
+        }
         if n_movers > 1 or draw(st.booleans()):
             opt["mover"] = target["name"]
         data["optimize"] = opt
@@ -186,15 +215,17 @@ def test_generated_scenarios_round_trip(data):
     assert scenario_to_toml(again) == text
 
 
-@pytest.mark.parametrize("extra", [
-    {"motion": "bspline"},
-    {"motion": "bspline", "degree": 2, "knots": [0, 0, 0, 0.25, 0.5, 1, 1, 1]},
-    {"motion": "bspline", "degree": 1, "weights": [1, 2, 0.5, 1, 3]},
-    {"motion": "through", "frame": "pair"},
-])
+@pytest.mark.parametrize(
+    "extra",
+    [
+        {"motion": "bspline"},
+        {"motion": "bspline", "degree": 2, "knots": [0, 0, 0, 0.25, 0.5, 1, 1, 1]},
+        {"motion": "bspline", "degree": 1, "weights": [1, 2, 0.5, 1, 3]},
+        {"motion": "through", "frame": "pair"},
+    ],
+)
 def test_motion_kind_round_trips_and_is_written_only_when_set(extra):
-    data = one_mover(poses=[[0, 0, 0], [4, 2, 20], [8, 0, 40], [12, 2, 60], [16, 0, 80]],
-                     **extra)
+    data = one_mover(poses=[[0, 0, 0], [4, 2, 20], [8, 0, 40], [12, 2, 60], [16, 0, 80]], **extra)
     VALIDATOR.validate(data)  # the schema accepts what the loader accepts
     sc = scenario_from_dict(data)
     text = scenario_to_toml(sc)

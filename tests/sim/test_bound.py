@@ -41,8 +41,14 @@ def test_path_bound_counts_a_jump():
     # x jumps from 0 to 1 at s = 0.3: the chords of the step holding the jump never
     # shrink, so it is split down to MIN_STEP and the jump's full length is counted;
     # the step [0.5, 1] does not move at all.
-    t = pb.Track("jump", (SQUARE,), R_SQ,
-                 lambda s: np.column_stack([(np.asarray(s) > 0.3) * 1.0, 0 * s, 0 * s]), 2, TOL)
+    t = pb.Track(
+        "jump",
+        (SQUARE,),
+        R_SQ,
+        lambda s: np.column_stack([(np.asarray(s) > 0.3) * 1.0, 0 * s, 0 * s]),
+        2,
+        TOL,
+    )
     b = pb.path_bound(t, [0.0, 0.5], [1.0, 1.0])
     assert b[0] >= 1.0 and b[1] == 0.0
 

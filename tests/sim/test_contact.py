@@ -164,9 +164,13 @@ def test_random_polygon_overlaps_match_shapely(a, b, shift):
 
 
 @settings(max_examples=80, deadline=None)
-@given(a=points, c=st.tuples(coord, coord),
-       d=st.tuples(coord, coord), r=st.floats(0.0, 0.5),
-       point_core=st.booleans())
+@given(
+    a=points,
+    c=st.tuples(coord, coord),
+    d=st.tuples(coord, coord),
+    r=st.floats(0.0, 0.5),
+    point_core=st.booleans(),
+)
 def test_random_capsule_and_circle_overlaps(a, c, d, r, point_core):
     P = _convex(a)
     if P is None:

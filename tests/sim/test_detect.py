@@ -54,8 +54,9 @@ def test_spinning_plank_hits_post_between_two_samples():
     plank = box_vertices(2.0, 0.1)
     rm = math.hypot(1.0, 0.05)
     t = pb.Track("plank", (plank,), rm, straight((0, 0, 0), (0, 0, math.pi / 2)), 2, TOL)
-    post = obstacle("post", model.Circle((0.9 * math.cos(math.pi / 4),
-                                          0.9 * math.sin(math.pi / 4)), 0.05))
+    post = obstacle(
+        "post", model.Circle((0.9 * math.cos(math.pi / 4), 0.9 * math.sin(math.pi / 4)), 0.05)
+    )
     # both samples are clear: 0.9·sin(45°) ≈ 0.636 from the centre line
     m = pb.play([t], [post]).movers[0]
     assert m.collided
@@ -135,8 +136,10 @@ def test_nothing_else_in_the_scene():
 def test_determinism():
     t = square("sq", (-3, 0, 0.0), (3, 0.3, 1.0), samples=7)
     u = square("u", (0, -2, 0), (0.2, 2, -2.0), samples=5)
-    obstacles = [obstacle("post", model.Circle((0, 0.6), 0.3)),
-                 obstacle("wall", model.Box((0.1, 1.0), center=(2.0, 0.0), angle=0.3))]
+    obstacles = [
+        obstacle("post", model.Circle((0, 0.6), 0.3)),
+        obstacle("wall", model.Box((0.1, 1.0), center=(2.0, 0.0), angle=0.3)),
+    ]
     props = [model.Prop("crate", model.Box((0.4, 0.4), center=(-1.0, 0.2)))]
     r1 = pb.play([t, u], obstacles, props)
     r2 = pb.play([t, u], obstacles, props)
@@ -167,8 +170,7 @@ coord = st.floats(-3.0, 3.0, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(x0=coord, y0=coord, x1=coord, y1=coord, r=st.floats(0.05, 1.0),
-       samples=st.integers(2, 12))
+@given(x0=coord, y0=coord, x1=coord, y1=coord, r=st.floats(0.05, 1.0), samples=st.integers(2, 12))
 def test_straight_translation_past_circle_matches_analytic(x0, y0, x1, y1, r, samples):
     # Collision iff the gap from the circle centre to the moving square drops
     # below the radius; within ±TOL of the boundary either answer is allowed.

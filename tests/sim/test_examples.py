@@ -10,8 +10,9 @@ import pytest
 
 import shapemotion.sim
 
-MODULES = ["shapemotion.sim"] + [f"shapemotion.sim.{m.name}"
-                                 for m in pkgutil.iter_modules(shapemotion.sim.__path__)]
+MODULES = ["shapemotion.sim"] + [
+    f"shapemotion.sim.{m.name}" for m in pkgutil.iter_modules(shapemotion.sim.__path__)
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -22,8 +22,9 @@ def _overlap_watcher(worst):
                 for hit in scene.space.shape_query(sh):
                     if hit.shape in movers:
                         n = hit.contact_point_set.normal
-                        d = min((p.point_b - p.point_a).dot(n)
-                                for p in hit.contact_point_set.points)
+                        d = min(
+                            (p.point_b - p.point_a).dot(n) for p in hit.contact_point_set.points
+                        )
                         worst[0] = max(worst[0], -d)
 
     return watch
@@ -39,8 +40,9 @@ def test_mover_pushes_crate(steps):
     t = square("pusher", (-far, 0, 0), (far, 0, 0), samples=101)
     crate = model.Prop("crate", model.Box((0.4, 0.4)), mass=1.0)
     worst = [0.0]
-    (res,), n = pb.simulate_props([t], [], [crate], model.Playback(steps=steps),
-                                  observer=_overlap_watcher(worst))
+    (res,), n = pb.simulate_props(
+        [t], [], [crate], model.Playback(steps=steps), observer=_overlap_watcher(worst)
+    )
     assert n == (steps or 200)
     assert res.touched_by_mover and res.moved
     assert res.displacement == pytest.approx(far + 0.45, abs=0.03)
@@ -54,11 +56,11 @@ def test_crate_does_not_fall_through_fast_lift():
     # thickness) under gravity with a crate on it; the crate stays on top:
     # centre at 9 + 0.1 + 0.2 = 9.3.
     plat = box_vertices(4.0, 0.2)
-    lift = pb.Track("lift", (plat,), math.hypot(2.0, 0.1), straight((0, -1, 0), (0, 9, 0)),
-                    21, TOL)
+    lift = pb.Track("lift", (plat,), math.hypot(2.0, 0.1), straight((0, -1, 0), (0, 9, 0)), 21, TOL)
     crate = model.Prop("crate", model.Box((0.4, 0.4), center=(0.0, -0.6)))
-    (res,), _ = pb.simulate_props([lift], [], [crate],
-                                  model.Playback(duration=2.0, steps=20, gravity=(0, -9.81)))
+    (res,), _ = pb.simulate_props(
+        [lift], [], [crate], model.Playback(duration=2.0, steps=20, gravity=(0, -9.81))
+    )
     assert res.touched_by_mover and res.moved
     assert res.final_pose[1] == pytest.approx(9.3, abs=0.02)
 
@@ -102,8 +104,15 @@ def _accelerating(velocity: bool):
         s = np.asarray(s, dtype=np.float64)
         return np.column_stack([8.0 * s, np.zeros_like(s), 3 * math.pi * s**2])
 
-    return pb.Track("m", (box_vertices(0.5, 0.5),), 0.36, poses, 101, TOL,
-                    velocity_at=rates if velocity else None)
+    return pb.Track(
+        "m",
+        (box_vertices(0.5, 0.5),),
+        0.36,
+        poses,
+        101,
+        TOL,
+        velocity_at=rates if velocity else None,
+    )
 
 
 @pytest.mark.parametrize("velocity", [True, False])
@@ -119,11 +128,20 @@ def test_kinematic_body_gets_exact_or_chord_velocity(velocity):
     def watch(k, s_k, scene):
         body = scene.movers[0]
         assert tuple(body.center_of_gravity) == (0.0, 0.0)  # body frame = principal frame
-        seen.append((s_k, body.velocity.x, body.velocity.y, body.angular_velocity,
-                     body.position.x, body.angle))
+        seen.append(
+            (
+                s_k,
+                body.velocity.x,
+                body.velocity.y,
+                body.angular_velocity,
+                body.position.x,
+                body.angle,
+            )
+        )
 
-    pb.simulate_props([_accelerating(velocity)], [], [far],
-                      model.Playback(duration=2.0, steps=20), observer=watch)
+    pb.simulate_props(
+        [_accelerating(velocity)], [], [far], model.Playback(duration=2.0, steps=20), observer=watch
+    )
     for s_k, vx, vy, w, x, a in seen[1:]:
         assert x == pytest.approx(4 * s_k**2, abs=1e-12)  # the pose is the exact one
         assert a == pytest.approx(math.pi * s_k**3, abs=1e-12)
@@ -158,9 +176,19 @@ def test_velocity_at_of_the_wrong_shape_names_the_mover():
     import numpy as np
 
     t = _accelerating(True)
-    bad = pb.Track(t.name, t.pieces, t.r_max, t.poses_at, t.samples, t.tolerance,
-                   velocity_at=lambda s: np.zeros((len(s), 2)))
+    bad = pb.Track(
+        t.name,
+        t.pieces,
+        t.r_max,
+        t.poses_at,
+        t.samples,
+        t.tolerance,
+        velocity_at=lambda s: np.zeros((len(s), 2)),
+    )
     far = model.Prop("far", model.Box((0.4, 0.4), center=(50.0, 50.0)))
-    with pytest.raises(ValueError, match=r"mover 'm': velocity_at must return finite rates .*"
-                                         r"got shape \(\d+, 2\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"mover 'm': velocity_at must return finite rates .*"
+        r"got shape \(\d+, 2\)",
+    ):
         pb.simulate_props([bad], [], [far], model.Playback(steps=5))

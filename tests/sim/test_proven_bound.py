@@ -22,8 +22,15 @@ CTRL = [[0.0, 0.0, 0.0], [3.0, 4.0, 1.5], [7.0, -1.0, -0.5], [10.0, 2.0, 2.0]]
 def proven_track(kind="bezier", samples=11, **kw):
     kw = {"e": 0.2, "frame": "start", **kw}
     enc = motion_enclosure(kind, CTRL, **kw)
-    return pb.Track("sq", (SQUARE,), R_SQ, enc.poses_at, samples, TOL,
-                    speed_bound=lambda a, b, r: speed_bound(enc, a, b, r))
+    return pb.Track(
+        "sq",
+        (SQUARE,),
+        R_SQ,
+        enc.poses_at,
+        samples,
+        TOL,
+        speed_bound=lambda a, b, r: speed_bound(enc, a, b, r),
+    )
 
 
 def dense_travel(track, a, b, r, n=2000):
@@ -33,8 +40,12 @@ def dense_travel(track, a, b, r, n=2000):
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.sampled_from(["bezier", "bspline", "through"]), st.floats(0.0, 1.0),
-       st.floats(1e-4, 0.6), st.integers(3, 40))
+@given(
+    st.sampled_from(["bezier", "bspline", "through"]),
+    st.floats(0.0, 1.0),
+    st.floats(1e-4, 0.6),
+    st.integers(3, 40),
+)
 def test_travel_bound_covers_any_step_of_the_grid_or_across_it(kind, a, width, samples):
     t = proven_track(kind, samples)
     grid = np.linspace(0.0, 1.0, samples)
@@ -50,8 +61,15 @@ def test_travel_bound_covers_any_step_of_the_grid_or_across_it(kind, a, width, s
 def test_a_fine_grid_asks_for_at_most_max_groups_enclosures():
     t = proven_track(samples=5001)
     asked = []
-    counting = pb.Track(t.name, t.pieces, t.r_max, t.poses_at, t.samples, t.tolerance,
-                        speed_bound=lambda a, b, r: asked.append(len(a)) or t.speed_bound(a, b, r))
+    counting = pb.Track(
+        t.name,
+        t.pieces,
+        t.r_max,
+        t.poses_at,
+        t.samples,
+        t.tolerance,
+        speed_bound=lambda a, b, r: asked.append(len(a)) or t.speed_bound(a, b, r),
+    )
     grid = np.linspace(0.0, 1.0, 5001)
     tb = bound.TravelBound(counting, grid, R_SQ)
     assert asked == [500]  # 5000 steps, ceil(5000 / 512) = 10 steps a group
@@ -61,10 +79,12 @@ def test_a_fine_grid_asks_for_at_most_max_groups_enclosures():
 
 def spike(center=0.5375, width=0.002, height=3.0):
     """y jumps up and back by ``height`` within a few ``width`` of ``center``."""
+
     def poses(s):
         s = np.asarray(s, dtype=np.float64)
         y = height * np.exp(-0.5 * ((s - center) / width) ** 2)
         return np.column_stack([4.0 * s - 2.0, y, 0.0 * s])
+
     # sup |y'| = height/width · e^(-1/2); x' = 4; no turn
     top = 4.0 + height / width * math.exp(-0.5)
     return poses, lambda a, b, r: np.full(len(a), top)
@@ -90,10 +110,18 @@ def test_the_estimate_misses_a_spike_between_samples_the_proven_bound_finds_it()
 
 
 def test_a_denominator_the_bound_cannot_exclude_names_its_interval():
-    enc = motion_enclosure("bezier", [[0, 0, 0], [10, 0, np.deg2rad(170)]], e=0.05,
-                           weights=[1.0, 0.2], frame="pair")
-    t = pb.Track("sq", (SQUARE,), R_SQ, lambda s: np.column_stack([s, 0 * s, 0 * s]), 5, TOL,
-                 speed_bound=lambda a, b, r: speed_bound(enc, a, b, r))
+    enc = motion_enclosure(
+        "bezier", [[0, 0, 0], [10, 0, np.deg2rad(170)]], e=0.05, weights=[1.0, 0.2], frame="pair"
+    )
+    t = pb.Track(
+        "sq",
+        (SQUARE,),
+        R_SQ,
+        lambda s: np.column_stack([s, 0 * s, 0 * s]),
+        5,
+        TOL,
+        speed_bound=lambda a, b, r: speed_bound(enc, a, b, r),
+    )
     with pytest.raises(DenominatorError) as info:
         pb.detect_contacts([t], [model.Obstacle("o", model.Circle((0.0, 5.0), 0.5))])
     lo, hi = info.value.s_interval

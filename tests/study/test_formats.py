@@ -13,8 +13,17 @@ from shapemotion import study
 
 def _row(name, collided, swept=None, depth=None, error="", **more):
     r = {c: None for c in study.COLUMNS}
-    r.update(mover=name, e=0.5, weights=(1.0, 1.0), frame="start", collided=collided,
-             swept_area=swept, max_depth=depth, error=error, **more)
+    r.update(
+        mover=name,
+        e=0.5,
+        weights=(1.0, 1.0),
+        frame="start",
+        collided=collided,
+        swept_area=swept,
+        max_depth=depth,
+        error=error,
+        **more,
+    )
     if error:
         r["collided"] = None
     return r
@@ -31,8 +40,15 @@ def test_ranking_order():
         _row("clear-tie", False, swept=10.0, depth=0.0),
     ]
     got = [r["mover"] for r in study.rank_rows(rows)]
-    assert got == ["clear-small", "clear-tie", "clear-big", "hit-shallow", "hit-deep",
-                   "fail-a", "fail-b"]
+    assert got == [
+        "clear-small",
+        "clear-tie",
+        "clear-big",
+        "hit-shallow",
+        "hit-deep",
+        "fail-a",
+        "fail-b",
+    ]
     md = study.rows_to_markdown(rows)
     body = [ln for ln in md.splitlines() if ln.startswith("| ") and "rank" not in ln]
     assert [ln.split("|")[2].strip() for ln in body] == got
@@ -71,33 +87,54 @@ def test_equal_swept_areas_rank_by_clearance_then_grid_order():
 def test_a_tie_run_is_measured_from_its_start():
     # 0, 0.6, 1.2 with tolerance 1: 0 and 0.6 tie; 1.2 is more than 1 from 0, so it is
     # not pulled in by chaining through 0.6.
-    rows = [_row(n, True, swept=1.0, depth=d, contact_fraction=f)
-            for n, d, f in (("x", 1.2, 0.0), ("y", 0.6, 0.1), ("z", 0.0, 0.2))]
+    rows = [
+        _row(n, True, swept=1.0, depth=d, contact_fraction=f)
+        for n, d, f in (("x", 1.2, 0.0), ("y", 0.6, 0.1), ("z", 0.0, 0.2))
+    ]
     assert [r["mover"] for r in study.rank_rows(rows, tolerance=1.0)] == ["y", "z", "x"]
 
 
 _num = st.one_of(st.none(), st.floats(allow_nan=False, allow_infinity=False))
 
 
-@given(e=st.floats(min_value=1e-9, max_value=1.0),
-       weights=st.lists(st.floats(min_value=1e-6, max_value=1e6), min_size=2, max_size=5),
-       collided=st.one_of(st.none(), st.booleans()), numbers=st.lists(_num, min_size=8,
-                                                                       max_size=8),
-       name=st.text(min_size=1, max_size=12).filter(lambda s: s.strip() == s and "\r" not in s),
-       error=st.text(max_size=30).filter(lambda s: "\r" not in s and "\n" not in s))
+@given(
+    e=st.floats(min_value=1e-9, max_value=1.0),
+    weights=st.lists(st.floats(min_value=1e-6, max_value=1e6), min_size=2, max_size=5),
+    collided=st.one_of(st.none(), st.booleans()),
+    numbers=st.lists(_num, min_size=8, max_size=8),
+    name=st.text(min_size=1, max_size=12).filter(lambda s: s.strip() == s and "\r" not in s),
+    error=st.text(max_size=30).filter(lambda s: "\r" not in s and "\n" not in s),
+)
 def test_csv_round_trips_exactly(e, weights, collided, numbers, name, error):
-    row = {"mover": name, "e": e, "weights": tuple(weights), "frame": "world",
-           "collided": collided, **dict(zip(study.NUMBERS, numbers, strict=True)),
-           "error": error}
+    row = {
+        "mover": name,
+        "e": e,
+        "weights": tuple(weights),
+        "frame": "world",
+        "collided": collided,
+        **dict(zip(study.NUMBERS, numbers, strict=True)),
+        "error": error,
+    }
     assert study.rows_from_csv(study.rows_to_csv([row, row])) == [row, row]
 
 
-@given(st.lists(st.tuples(st.booleans(), st.floats(0, 10), st.floats(0, 1)), max_size=12),
-       st.floats(0, 2))
+@given(
+    st.lists(st.tuples(st.booleans(), st.floats(0, 10), st.floats(0, 1)), max_size=12),
+    st.floats(0, 2),
+)
 def test_ranking_is_a_permutation_with_clear_rows_first(specs, tol):
-    rows = [_row(str(k), hit, swept=1.0, depth=d if hit else 0.0, contact_fraction=f,
-                 min_clearance=-d if hit else d, path_length=1.0)
-            for k, (hit, d, f) in enumerate(specs)]
+    rows = [
+        _row(
+            str(k),
+            hit,
+            swept=1.0,
+            depth=d if hit else 0.0,
+            contact_fraction=f,
+            min_clearance=-d if hit else d,
+            path_length=1.0,
+        )
+        for k, (hit, d, f) in enumerate(specs)
+    ]
     ranked = study.rank_rows(rows, tolerance=tol)
     assert sorted(map(id, ranked)) == sorted(map(id, rows))
     flags = [r["collided"] for r in ranked]

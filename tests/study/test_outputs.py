@@ -56,12 +56,12 @@ def test_resume_skips_done_rows_and_equals_a_fresh_run(tmp_path, monkeypatch):
     out = tmp_path / "resumed"
     calls: list = []
     monkeypatch.setattr(pipeline, "run_scenario", counting_run(calls))
-    part = study.compare(TINY, out=out, workers=1, progress=False, png=False,
-                         e=(1.0,), weights=grid["weights"])
+    part = study.compare(
+        TINY, out=out, workers=1, progress=False, png=False, e=(1.0,), weights=grid["weights"]
+    )
     assert len(part.rows) == 2 and len(calls) == 2
     calls.clear()
-    full = study.compare(TINY, out=out, workers=1, progress=False, png=False,
-                         resume=True, **grid)
+    full = study.compare(TINY, out=out, workers=1, progress=False, png=False, resume=True, **grid)
     assert [c.e for c in calls] == [0.1, 0.1]  # only the missing rows ran
     assert len(full.rows) == 4 and len(full.paths) == 4
     assert (out / "compare.csv").read_text() == (fresh / "compare.csv").read_text()
@@ -71,8 +71,7 @@ def test_resume_skips_done_rows_and_equals_a_fresh_run(tmp_path, monkeypatch):
     for a, b in zip(full.paths, ref.paths, strict=True):
         np.testing.assert_array_equal(a["xy"], b["xy"])
     calls.clear()
-    again = study.compare(TINY, out=out, workers=1, progress=False, png=False,
-                          resume=True, **grid)
+    again = study.compare(TINY, out=out, workers=1, progress=False, png=False, resume=True, **grid)
     assert calls == [] and again.rows == full.rows
 
 
@@ -81,24 +80,33 @@ def test_resume_refuses_results_of_another_scenario(tmp_path):
     study.compare(TINY, out=tmp_path, workers=1, progress=False, png=False, **grid)
     moved = TINY.replace(obstacles=(Obstacle("post", Circle(center=(4.0, 5.0), radius=0.3)),))
     with pytest.raises(ValueError, match=r"resume: .*compare.csv was written for another"):
-        study.compare(moved, out=tmp_path, workers=1, progress=False, png=False, resume=True,
-                      **grid)
+        study.compare(
+            moved, out=tmp_path, workers=1, progress=False, png=False, resume=True, **grid
+        )
 
 
 def test_resume_refuses_rows_made_varying_another_mover(tmp_path):
-    study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
-                  mover="a")
-    with pytest.raises(ValueError, match="written varying mover a, this study varies "
-                                         "mover b"):
-        study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
-                      mover="b", resume=True)
-    again = study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,),
-                          mover="a", resume=True)
+    study.compare(PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,), mover="a")
+    with pytest.raises(ValueError, match="written varying mover a, this study varies mover b"):
+        study.compare(
+            PAIR,
+            out=tmp_path,
+            workers=1,
+            progress=False,
+            png=False,
+            e=(1.0,),
+            mover="b",
+            resume=True,
+        )
+    again = study.compare(
+        PAIR, out=tmp_path, workers=1, progress=False, png=False, e=(1.0,), mover="a", resume=True
+    )
     assert [r["mover"] for r in again.rows] == ["a"]
 
 
-def test_interrupt_in_process_keeps_finished_rows_and_resume_completes(tmp_path, monkeypatch,
-                                                                       baseline):
+def test_interrupt_in_process_keeps_finished_rows_and_resume_completes(
+    tmp_path, monkeypatch, baseline
+):
     real = pipeline.run_scenario
     calls = []
     ctrl_c_at = [3]  # Ctrl-C during the third run, once
@@ -118,8 +126,9 @@ def test_interrupt_in_process_keeps_finished_rows_and_resume_completes(tmp_path,
     assert data["interrupted"] is True and data["expected_rows"] == 6
     assert "**Interrupted**" in (tmp_path / "compare.md").read_text()
     calls.clear()
-    done = study.compare(TINY, out=tmp_path, workers=1, progress=False, png=False,
-                         resume=True, **GRID)
+    done = study.compare(
+        TINY, out=tmp_path, workers=1, progress=False, png=False, resume=True, **GRID
+    )
     assert len(calls) == 4 and not done.interrupted and done.rows == baseline.rows
 
 
@@ -133,13 +142,31 @@ def test_cli_compare_end_to_end(tmp_path, capsys):
     path.write_text(scenario_to_toml(TINY), encoding="utf-8")
     sc = load_scenario(path)
     out = tmp_path / "out"
-    assert main(["compare", str(path), "--e", "0.1,1", "--weights", "1,1,1;1,5,1",
-                 "--out", str(out), "--workers", "1"]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                str(path),
+                "--e",
+                "0.1,1",
+                "--weights",
+                "1,1,1;1,5,1",
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
     assert "4 rows, 0 failed" in capsys.readouterr().err
     rows = study.rows_from_csv((out / "compare.csv").read_text())
-    want = study.run_study(sc, study.grid_points(sc, e=(0.1, 1.0),
-                                                 weights=((1, 1, 1), (1, 5, 1))),
-                           workers=1, progress=False)
+    want = study.run_study(
+        sc,
+        study.grid_points(sc, e=(0.1, 1.0), weights=((1, 1, 1), (1, 5, 1))),
+        workers=1,
+        progress=False,
+    )
     assert rows == want.rows
     assert (out / "compare.png").read_bytes().startswith(b"\x89PNG")
 

@@ -26,12 +26,19 @@ def test_rows_equal_run_to_the_last_digit(baseline):
         m = report.run_to_dict(pipeline.run_scenario(TINY, o))["movers"][0]
         c = m["collision"]
         want = {
-            "mover": m["name"], "e": m["motion"]["e"], "weights": tuple(m["motion"]["weights"]),
-            "frame": m["motion"]["frame"], "collided": c["collided"],
-            "first_contact_s": c["first_contact_s"], "contact_fraction": c["contact_fraction"],
-            "max_depth": c["max_depth"], "min_clearance": m["clearance"]["min"],
-            "swept_area": m["swept_area"], "swept_overlap_area": m["swept_overlap_area"],
-            "path_length": m["path_length"], "object_norm_length": m["object_norm_length"],
+            "mover": m["name"],
+            "e": m["motion"]["e"],
+            "weights": tuple(m["motion"]["weights"]),
+            "frame": m["motion"]["frame"],
+            "collided": c["collided"],
+            "first_contact_s": c["first_contact_s"],
+            "contact_fraction": c["contact_fraction"],
+            "max_depth": c["max_depth"],
+            "min_clearance": m["clearance"]["min"],
+            "swept_area": m["swept_area"],
+            "swept_overlap_area": m["swept_overlap_area"],
+            "path_length": m["path_length"],
+            "object_norm_length": m["object_norm_length"],
             "error": "",
         }
         assert row == want  # exact, not approx
@@ -42,6 +49,7 @@ def test_rows_equal_run_to_the_last_digit(baseline):
 def test_rows_do_not_read_the_report(monkeypatch, baseline):
     """A study reads the result records: with report's dict builders gone (a renamed
     key, a new layout), the rows are the same."""
+
     def gone(*_a, **_k):
         raise AssertionError("a study must not read report dicts")
 
@@ -69,7 +77,11 @@ def test_a_failing_row_is_recorded_and_the_others_complete():
     assert ok["error"] == "" and ok["collided"] is False and ok["swept_area"] > 0
     assert "denominator" in bad["error"]
     assert (bad["mover"], bad["e"], bad["weights"], bad["frame"]) == (
-        "bar", 0.1, (1.0, 0.25), "start")
+        "bar",
+        0.1,
+        (1.0, 0.25),
+        "start",
+    )
     assert bad["collided"] is None and all(bad[c] is None for c in study.NUMBERS)
     assert "\n" not in bad["error"]
     assert [p["weights"] for p in res.paths] == [(1.0, 1.0)]  # no path for the failure
@@ -117,13 +129,17 @@ def test_one_and_two_workers_agree(baseline):
 def test_dask_in_process_cluster_agrees(baseline):
     distributed = pytest.importorskip("distributed")
     points = study.grid_points(TINY, **GRID)
-    with distributed.LocalCluster(processes=False, n_workers=1, threads_per_worker=1,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster, set_as_default=False) as client:
+    with (
+        distributed.LocalCluster(
+            processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster, set_as_default=False) as client,
+    ):
         res = study.run_study(TINY, points, dask=client, progress=False)
         # No default client anywhere: the address path makes and uses its own.
-        by_address = study.run_study(TINY, points[:1], dask=cluster.scheduler_address,
-                                     progress=False)
+        by_address = study.run_study(
+            TINY, points[:1], dask=cluster.scheduler_address, progress=False
+        )
     assert res.rows == baseline.rows and not res.interrupted
     for a, b in zip(res.paths, baseline.paths, strict=True):
         np.testing.assert_array_equal(a["xy"], b["xy"])

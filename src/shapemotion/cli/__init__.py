@@ -32,13 +32,16 @@ def main(argv=None) -> int:
         parser = build_parser()
         args, extra = parser.parse_known_args(argv)
         if extra:  # name the command: `shapemotion run: unrecognized arguments: b.toml`
-            prog = f"shapemotion {args.command}" if getattr(args, "command", None) else \
-                "shapemotion"
+            prog = (
+                f"shapemotion {args.command}" if getattr(args, "command", None) else "shapemotion"
+            )
             raise UsageError(f"{prog}: unrecognized arguments: {' '.join(extra)}")
         if not getattr(args, "func", None):
             parser.print_usage(sys.stderr)
-            print("error: shapemotion: a command is required (see shapemotion --help)",
-                  file=sys.stderr)
+            print(
+                "error: shapemotion: a command is required (see shapemotion --help)",
+                file=sys.stderr,
+            )
             return EXIT_BAD_INPUT
         return args.func(args)
     except SystemExit as exc:  # --help and --version
@@ -59,7 +62,10 @@ def main(argv=None) -> int:
     except Exception as exc:
         if debug:
             traceback.print_exc()
-        print(f"error: internal error: {type(exc).__name__}: {one_line(exc)} "
-              "(a bug in shapemotion: please report it; run again with --debug for the "
-              "traceback)", file=sys.stderr)
+        print(
+            f"error: internal error: {type(exc).__name__}: {one_line(exc)} "
+            "(a bug in shapemotion: please report it; run again with --debug for the "
+            "traceback)",
+            file=sys.stderr,
+        )
         return EXIT_INTERNAL

@@ -44,28 +44,43 @@ def cmd_motion(args) -> int:
     # i / (n - 1) is exact where linspace's i * step is not (0.30000000000000004)
     s = np.arange(args.samples) / (args.samples - 1)
     try:
-        poses = motion_poses(args.kind, ctrl, s, e=args.e, frame=args.frame,
-                             **motion_settings(args.kind, *settings))
+        poses = motion_poses(
+            args.kind, ctrl, s, e=args.e, frame=args.frame, **motion_settings(args.kind, *settings)
+        )
     except InputError as exc:
         raise UsageError(option_names(str(exc))) from None
     # a denominator that vanishes between the printed samples is still a pole: the
     # scenario preflight's check, on max(samples, denominator_samples) values of s
-    problem = motion_problem(ctrl, e=args.e, frame=args.frame, samples=args.samples,
-                             kind=args.kind, weights=settings[0], degree=settings[1],
-                             knots=settings[2])
+    problem = motion_problem(
+        ctrl,
+        e=args.e,
+        frame=args.frame,
+        samples=args.samples,
+        kind=args.kind,
+        weights=settings[0],
+        degree=settings[1],
+        knots=settings[2],
+    )
     if problem:
         raise UsageError(f"--weights: {problem}")
     if not np.all(np.isfinite(poses)):  # the library refuses such input; never print it
         raise UsageError("--poses: the motion is not finite for these poses")
     deg = np.rad2deg(poses[:, 2])
     if args.format == "json":
-        rows = [{"s": known(si), "x": known(p[0]), "y": known(p[1]),
-                 "theta_deg": known(d)} for si, p, d in zip(s, poses, deg, strict=True)]
-        head = {"kind": args.kind, "e": args.e, "frame": args.frame,
-                "weights": list(weights) if weights else [1.0] * len(ctrl)}
+        rows = [
+            {"s": known(si), "x": known(p[0]), "y": known(p[1]), "theta_deg": known(d)}
+            for si, p, d in zip(s, poses, deg, strict=True)
+        ]
+        head = {
+            "kind": args.kind,
+            "e": args.e,
+            "frame": args.frame,
+            "weights": list(weights) if weights else [1.0] * len(ctrl),
+        }
         if args.kind == "bspline":
-            head.update(degree=settings[1], knots=None if settings[2] is None
-                        else list(settings[2]))
+            head.update(
+                degree=settings[1], knots=None if settings[2] is None else list(settings[2])
+            )
         print(json.dumps(head | {"poses": rows}, indent=2, allow_nan=False))
     else:
         print("s,x,y,theta_deg")
@@ -77,16 +92,18 @@ def cmd_motion(args) -> int:
 def _motion_kind(args, ctrl, weights):
     """``(weights, degree, knots)`` of ``motion --kind``, refusing what a kind has not."""
     if weights is not None and len(weights) != len(ctrl):
-        raise UsageError(f"--weights: expected {len(ctrl)} weights (one per pose), "
-                         f"got {len(weights)}")
+        raise UsageError(
+            f"--weights: expected {len(ctrl)} weights (one per pose), got {len(weights)}"
+        )
     if args.kind == "through" and weights is not None:
-        raise UsageError("--weights: --kind through has no weights (the poses are keyframes "
-                         "the body passes through)")
+        raise UsageError(
+            "--weights: --kind through has no weights (the poses are keyframes "
+            "the body passes through)"
+        )
     if args.kind != "bspline":
         for option, value in (("--degree", args.degree), ("--knots", args.knots)):
             if value is not None:
-                raise UsageError(f"{option}: only used with --kind bspline, got --kind "
-                                 f"{args.kind}")
+                raise UsageError(f"{option}: only used with --kind bspline, got --kind {args.kind}")
         return weights, None, None
     degree = 3 if args.degree is None else args.degree
     knots = floats(args.knots, "--knots") if args.knots is not None else None
@@ -114,13 +131,17 @@ def cmd_check(args) -> int:
             p = prepare_mover(m)
             b = p.body
             e = f"{p.motion.e:.6g} ({p.motion.e_source})"
-            print(f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
-                  f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion "
-                  f"{_kind_text(m)}, e {e}, frame {m.frame}, {m.samples} samples")
+            print(
+                f"  mover {m.name}: area {b.area:.6g}, a {b.a:.6g}, b {b.b:.6g}, "
+                f"body e {b.e:.6g}, {b.convex_pieces} convex piece(s); motion "
+                f"{_kind_text(m)}, e {e}, frame {m.frame}, {m.samples} samples"
+            )
             ox, oy, oa = b.offset
-            print(f"    principal frame in the body frame: centroid "
-                  f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "
-                  f"major axis at {fmt_number(np.rad2deg(oa), scale=360)}°")
+            print(
+                f"    principal frame in the body frame: centroid "
+                f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "
+                f"major axis at {fmt_number(np.rad2deg(oa), scale=360)}°"
+            )
             poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
             print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
         for o in sc.obstacles:
@@ -136,8 +157,11 @@ def _kind_text(m) -> str:
     if m.motion == "through":
         return f"through {len(m.poses)} keyframes"
     if m.motion == "bspline":
-        knots = ("clamped uniform" if m.knots is None
-                 else "[" + ", ".join(f"{k:g}" for k in m.knots) + "]")
+        knots = (
+            "clamped uniform"
+            if m.knots is None
+            else "[" + ", ".join(f"{k:g}" for k in m.knots) + "]"
+        )
         return f"bspline degree {m.motion_degree}, knots {knots}"
     return f"bezier degree {m.motion_degree}"
 
@@ -161,8 +185,10 @@ def cmd_run(args) -> int:
     rep = report.run_to_dict(result)
     files = {}
     if out is not None:
-        files = {out / "report.json": report.to_json(rep),
-                 out / "report.md": report.to_markdown(rep)}
+        files = {
+            out / "report.json": report.to_json(rep),
+            out / "report.md": report.to_markdown(rep),
+        }
     if out is not None and (args.gif or args.png):
         opts = render_options(args)
         if args.gif:
@@ -238,22 +264,35 @@ def cmd_compare(args) -> int:
     e = floats(args.e, "--e") if args.e is not None else None
     weights = parse_weight_sets(args.weights) if args.weights is not None else None
     if weights == ():
-        raise UsageError(f"--weights: expected weight sets like '1,1,1;1,0.25,1', "
-                         f"got {args.weights!r}")
+        raise UsageError(
+            f"--weights: expected weight sets like '1,1,1;1,0.25,1', got {args.weights!r}"
+        )
     frames = None
     if args.frame is not None:
         frames = tuple(f.strip() for f in args.frame.split(","))
         if "" in frames:
-            raise UsageError(f"--frame: expected start, world or both as start,world, "
-                             f"got {args.frame!r}")
+            raise UsageError(
+                f"--frame: expected start, world or both as start,world, got {args.frame!r}"
+            )
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: must be >= 1, got {args.workers}")
-    res = study.compare(sc, out=out, e=e, weights=weights, frames=frames, mover=args.mover,
-                        workers=args.workers, dask=args.dask, resume=args.resume)
+    res = study.compare(
+        sc,
+        out=out,
+        e=e,
+        weights=weights,
+        frames=frames,
+        mover=args.mover,
+        workers=args.workers,
+        dask=args.dask,
+        resume=args.resume,
+    )
     failed = sum(1 for r in res.rows if r.get("error"))
     note = " (stopped: finished rows kept)" if res.interrupted else ""
-    print(f"wrote {out}/compare.csv, .json, .md, .png: {len(res.rows)} rows, {failed} failed"
-          f"{note}", file=sys.stderr)
+    print(
+        f"wrote {out}/compare.csv, .json, .md, .png: {len(res.rows)} rows, {failed} failed{note}",
+        file=sys.stderr,
+    )
     return _stopped_exit(res) if res.interrupted else EXIT_OK
 
 
@@ -272,11 +311,18 @@ def cmd_optimize(args) -> int:
         raise UsageError(f"--workers: must be >= 1, got {args.workers}")
     sc = load_scenario(args.scenario)
     out = check_out_dir(args.out, "--out")
-    problem = optimize.problem_from(sc, vary=args.vary, objective=args.objective,
-                                    clearance=args.clearance, budget=args.budget,
-                                    seed=args.seed, mover=args.mover)
-    res = optimize.optimize(sc, out=out, problem=problem, workers=args.workers or 1,
-                            dask=args.dask, gif=args.gif)
+    problem = optimize.problem_from(
+        sc,
+        vary=args.vary,
+        objective=args.objective,
+        clearance=args.clearance,
+        budget=args.budget,
+        seed=args.seed,
+        mover=args.mover,
+    )
+    res = optimize.optimize(
+        sc, out=out, problem=problem, workers=args.workers or 1, dask=args.dask, gif=args.gif
+    )
     print(optimize.summary_line(res), file=sys.stderr)
     if res.interrupted:
         return _stopped_exit(res)

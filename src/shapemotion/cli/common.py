@@ -15,12 +15,37 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 #: Library argument names whose messages the CLI shows under its option names.
 #: ``overrides.NAME`` (from :class:`~shapemotion.model.Overrides`) maps the same way.
 OPTIONS = {
-    "control": "--poses", "keyframes": "--poses", "output": "-o", "out": "--out",
+    "control": "--poses",
+    "keyframes": "--poses",
+    "output": "-o",
+    "out": "--out",
     "frames": "--frame",
-    **{name: f"--{name}" for name in (
-        "e", "weights", "frame", "mover", "samples", "tolerance", "workers", "dask",
-        "vary", "objective", "clearance", "budget", "seed", "resume", "frames", "fps",
-        "size", "dpi", "kind", "degree", "knots")},
+    **{
+        name: f"--{name}"
+        for name in (
+            "e",
+            "weights",
+            "frame",
+            "mover",
+            "samples",
+            "tolerance",
+            "workers",
+            "dask",
+            "vary",
+            "objective",
+            "clearance",
+            "budget",
+            "seed",
+            "resume",
+            "frames",
+            "fps",
+            "size",
+            "dpi",
+            "kind",
+            "degree",
+            "knots",
+        )
+    },
 }
 
 
@@ -50,8 +75,7 @@ class Parser(argparse.ArgumentParser):
 def floats(text: str, what: str) -> tuple[float, ...]:
     fields = text.replace(" ", "").split(",")
     if not text.strip() or "" in fields:
-        raise UsageError(f"{what}: expected comma-separated numbers with none empty, "
-                         f"got {text!r}")
+        raise UsageError(f"{what}: expected comma-separated numbers with none empty, got {text!r}")
     try:
         vals = tuple(float(v) for v in fields)
     except ValueError:
@@ -59,8 +83,10 @@ def floats(text: str, what: str) -> tuple[float, ...]:
     limit = LIMITS["abs_value"]
     for v in vals:
         if not np.isfinite(v) or abs(v) > limit:
-            raise UsageError(f"{what}: each number must be finite and at most {limit:g} in "
-                             f"magnitude, got {text!r}")
+            raise UsageError(
+                f"{what}: each number must be finite and at most {limit:g} in "
+                f"magnitude, got {text!r}"
+            )
     return vals
 
 
@@ -73,8 +99,10 @@ def parse_poses(text: str, what: str = "--poses") -> np.ndarray:
         if len(vals) != 3:
             raise UsageError(f"{what}[{i}]: expected x,y,theta_deg, got {row.strip()!r}")
         if abs(vals[2]) > LIMITS["abs_angle_deg"]:
-            raise UsageError(f"{what}[{i}]: theta must be at most {LIMITS['abs_angle_deg']:g} "
-                             f"degrees in magnitude, got {vals[2]:g}")
+            raise UsageError(
+                f"{what}[{i}]: theta must be at most {LIMITS['abs_angle_deg']:g} "
+                f"degrees in magnitude, got {vals[2]:g}"
+            )
         poses.append((vals[0], vals[1], np.deg2rad(vals[2])))
     if len(poses) < 2:
         raise UsageError(f"{what}: need at least 2 poses separated by ';', got {text!r}")
@@ -82,8 +110,10 @@ def parse_poses(text: str, what: str = "--poses") -> np.ndarray:
 
 
 def parse_weight_sets(text: str, what: str = "--weights") -> tuple[tuple[float, ...], ...]:
-    return tuple(floats(part, f"{what}[{i}]")
-                 for i, part in enumerate(p for p in text.split(";") if p.strip()))
+    return tuple(
+        floats(part, f"{what}[{i}]")
+        for i, part in enumerate(p for p in text.split(";") if p.strip())
+    )
 
 
 # -- subcommands ----------------------------------------------------------------------------
@@ -102,18 +132,32 @@ def overrides_from(args):
     if getattr(args, "weights", None) is not None:
         weights = floats(args.weights, "--weights")
     if args.mover is not None and args.e is None and weights is None and args.frame is None:
-        raise UsageError("--mover: selects the mover that --e, --weights or --frame change, "
-                         "and none of them was given")
-    return Overrides(e=args.e, weights=weights, frame=args.frame, mover=args.mover,
-                     samples=args.samples, tolerance=args.tolerance)
+        raise UsageError(
+            "--mover: selects the mover that --e, --weights or --frame change, "
+            "and none of them was given"
+        )
+    return Overrides(
+        e=args.e,
+        weights=weights,
+        frame=args.frame,
+        mover=args.mover,
+        samples=args.samples,
+        tolerance=args.tolerance,
+    )
 
 
 def refuse_unused_render_options(args) -> None:
     """``run --frames 60`` without ``--gif`` would be silently ignored: say so instead."""
-    given = [opt for opt, value, default in (
-        ("--frames", args.frames, None), ("--fps", args.fps, DEFAULTS["gif_fps"]),
-        ("--size", args.size, None), ("--dpi", args.dpi, DEFAULTS["dpi"]),
-    ) if value != default]
+    given = [
+        opt
+        for opt, value, default in (
+            ("--frames", args.frames, None),
+            ("--fps", args.fps, DEFAULTS["gif_fps"]),
+            ("--size", args.size, None),
+            ("--dpi", args.dpi, DEFAULTS["dpi"]),
+        )
+        if value != default
+    ]
     if given and not (args.gif or args.png):
         raise UsageError(f"{given[0]}: only used with --gif or --png, and neither was given")
     gif_only = [opt for opt in given if opt in ("--frames", "--fps")]
@@ -141,11 +185,20 @@ def render_options(args) -> dict:
     """The render options, checked against the library's limits."""
     if args.frames is not None:
         _in_range(args.frames, 2, LIMITS["frames"], "--frames")
-    _in_range(args.fps, 1, LIMITS["fps"], "--fps",
-              " (a GIF stores delays in whole hundredths of a second; faster plays slower)")
+    _in_range(
+        args.fps,
+        1,
+        LIMITS["fps"],
+        "--fps",
+        " (a GIF stores delays in whole hundredths of a second; faster plays slower)",
+    )
     _in_range(args.dpi, *LIMITS["dpi"], "--dpi")
-    return {"size": parse_size(args.size) if args.size else None, "dpi": args.dpi,
-            "fps": args.fps, "frames": args.frames}
+    return {
+        "size": parse_size(args.size) if args.size else None,
+        "dpi": args.dpi,
+        "fps": args.fps,
+        "frames": args.frames,
+    }
 
 
 def gif_bytes(result, opts) -> bytes:

@@ -34,34 +34,68 @@ class _Given:
 
 
 def add_fit_parser(sub) -> None:
-    p = sub.add_parser("fit", help="fit a motion to given poses in the object norm",
-                       description=cmd_fit.__doc__)
-    p.add_argument("poses", metavar="POSES",
-                   help="a CSV with a header and x,y,theta_deg columns (optional s, weight), "
-                        "poses of the body's own frame; or a scenario file (FILE or "
-                        "FILE:NAME) whose mover's poses are fitted")
-    p.add_argument("--body", metavar="BODY",
-                   help="box:WxH, ellipse:WxH, or a scenario file (FILE or FILE:NAME) whose "
-                        "mover's body is used (default: the POSES scenario's mover)")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="directory for fit.toml, fit.json, fit.md and fit.png")
-    p.add_argument("--kind", choices=("bezier", "bspline"), default="bspline",
-                   help="motion kind (default bspline)")
-    p.add_argument("--degree", type=int, default=None, metavar="P",
-                   help="B-spline degree (default 3); a Bezier motion has degree controls-1")
-    p.add_argument("--controls", type=int, metavar="N",
-                   help="number of control poses (default: one per given pose for a B-spline, "
-                        "which interpolates; degree+1 for a Bezier motion)")
-    p.add_argument("--e", type=float, metavar="E", help="shape ratio in (0, 1] (default the "
-                                                        "body's b/a)")
-    p.add_argument("--frame", choices=_FRAMES, default="start",
-                   help="frame of Eq. (25): start, world or pair (default start)")
+    p = sub.add_parser(
+        "fit", help="fit a motion to given poses in the object norm", description=cmd_fit.__doc__
+    )
+    p.add_argument(
+        "poses",
+        metavar="POSES",
+        help="a CSV with a header and x,y,theta_deg columns (optional s, weight), "
+        "poses of the body's own frame; or a scenario file (FILE or "
+        "FILE:NAME) whose mover's poses are fitted",
+    )
+    p.add_argument(
+        "--body",
+        metavar="BODY",
+        help="box:WxH, ellipse:WxH, or a scenario file (FILE or FILE:NAME) whose "
+        "mover's body is used (default: the POSES scenario's mover)",
+    )
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="directory for fit.toml, fit.json, fit.md and fit.png",
+    )
+    p.add_argument(
+        "--kind",
+        choices=("bezier", "bspline"),
+        default="bspline",
+        help="motion kind (default bspline)",
+    )
+    p.add_argument(
+        "--degree",
+        type=int,
+        default=None,
+        metavar="P",
+        help="B-spline degree (default 3); a Bezier motion has degree controls-1",
+    )
+    p.add_argument(
+        "--controls",
+        type=int,
+        metavar="N",
+        help="number of control poses (default: one per given pose for a B-spline, "
+        "which interpolates; degree+1 for a Bezier motion)",
+    )
+    p.add_argument(
+        "--e", type=float, metavar="E", help="shape ratio in (0, 1] (default the body's b/a)"
+    )
+    p.add_argument(
+        "--frame",
+        choices=_FRAMES,
+        default="start",
+        help="frame of Eq. (25): start, world or pair (default start)",
+    )
     p.add_argument("--fit-weights", action="store_true", help="also fit the motion weights")
-    p.add_argument("--parametrize", choices=("objectnorm", "chord", "uniform", "given"),
-                   help="initial parameters (default objectnorm; given when the CSV has an "
-                        "s column)")
-    p.add_argument("--free-ends", action="store_true",
-                   help="fit the end poses too instead of matching them exactly")
+    p.add_argument(
+        "--parametrize",
+        choices=("objectnorm", "chord", "uniform", "given"),
+        help="initial parameters (default objectnorm; given when the CSV has an s column)",
+    )
+    p.add_argument(
+        "--free-ends",
+        action="store_true",
+        help="fit the end poses too instead of matching them exactly",
+    )
     p.set_defaults(func=cmd_fit)
 
 
@@ -76,8 +110,10 @@ def cmd_fit(args) -> int:
     shape, body = _body(args.body, given)
     parametrize = args.parametrize or ("given" if given.s is not None else "objectnorm")
     if given.s is not None and parametrize != "given":
-        raise UsageError(f"--parametrize {parametrize}: {given.file} has an s column; use "
-                         "--parametrize given or remove the column")
+        raise UsageError(
+            f"--parametrize {parametrize}: {given.file} has an s column; use "
+            "--parametrize given or remove the column"
+        )
     if parametrize == "given" and given.s is None:
         raise UsageError(f"--parametrize given: {given.file} has no s column")
     degree = _check_counts(args, given)
@@ -85,53 +121,81 @@ def cmd_fit(args) -> int:
 
     principal = compose(given.poses, np.asarray(body.offset))
     try:
-        res = fit_motion(principal, a=body.a, b=body.b, kind=args.kind, degree=degree,
-                         controls=args.controls, e=args.e, frame=args.frame,
-                         fit_weights=args.fit_weights, parametrize=parametrize,
-                         params=given.s, pose_weights=given.weight, free_ends=args.free_ends)
+        res = fit_motion(
+            principal,
+            a=body.a,
+            b=body.b,
+            kind=args.kind,
+            degree=degree,
+            controls=args.controls,
+            e=args.e,
+            frame=args.frame,
+            fit_weights=args.fit_weights,
+            parametrize=parametrize,
+            params=given.s,
+            pose_weights=given.weight,
+            free_ends=args.free_ends,
+        )
     except (UsageError, ScenarioError):
         raise
     except InputError as exc:  # a library message: show it under the file's rows
         raise UsageError(_cli_message(str(exc), given)) from None
     files = _outputs(out, res, given, shape, body, principal, args, parametrize)
     write_outputs(files)
-    print(f"fit: object-norm RMS {res.rms_norm:.4g} (max {res.max_norm:.4g}); unit-weight "
-          f"x, y, theta fit: RMS {res.baseline.rms_norm:.4g}; wrote "
-          f"{', '.join(str(f) for f in files)}", file=sys.stderr)
+    print(
+        f"fit: object-norm RMS {res.rms_norm:.4g} (max {res.max_norm:.4g}); unit-weight "
+        f"x, y, theta fit: RMS {res.baseline.rms_norm:.4g}; wrote "
+        f"{', '.join(str(f) for f in files)}",
+        file=sys.stderr,
+    )
     return 0
 
 
 def _check_counts(args, given: _Given) -> int:
     n = given.poses.shape[0]
-    if args.kind == "bezier" and args.degree is not None and args.controls is not None \
-            and args.degree != args.controls - 1:
-        raise UsageError(f"--degree: a Bezier motion with {args.controls} control poses has "
-                         f"degree {args.controls - 1}, got --degree {args.degree}")
+    if (
+        args.kind == "bezier"
+        and args.degree is not None
+        and args.controls is not None
+        and args.degree != args.controls - 1
+    ):
+        raise UsageError(
+            f"--degree: a Bezier motion with {args.controls} control poses has "
+            f"degree {args.controls - 1}, got --degree {args.degree}"
+        )
     degree = 3 if args.degree is None else args.degree
     if args.kind == "bezier" and args.controls is not None:
         degree = args.controls - 1
     if degree < 1:
         raise UsageError(f"--degree: must be >= 1, got {degree}")
     if n < degree + 1:
-        raise UsageError(f"{given.file}: {n} poses, but degree {degree} needs at least "
-                         f"{degree + 1}")
+        raise UsageError(
+            f"{given.file}: {n} poses, but degree {degree} needs at least {degree + 1}"
+        )
     if args.controls is not None:
         if args.controls > n:
-            raise UsageError(f"--controls: {args.controls} control poses need at least as "
-                             f"many given poses, and {given.file} has {n}")
+            raise UsageError(
+                f"--controls: {args.controls} control poses need at least as "
+                f"many given poses, and {given.file} has {n}"
+            )
         if args.controls < degree + 1:
-            raise UsageError(f"--controls: degree {degree} needs at least {degree + 1} "
-                             f"control poses, got {args.controls}")
+            raise UsageError(
+                f"--controls: degree {degree} needs at least {degree + 1} "
+                f"control poses, got {args.controls}"
+            )
     count = args.controls or (n if args.kind == "bspline" else degree + 1)
     if count > LIMITS["control_poses"]:
-        raise LimitError(f"--controls: at most {LIMITS['control_poses']} control poses, got "
-                         f"{count}" + ("" if args.controls else
-                                       f" (one per pose of {given.file}): give --controls"))
+        raise LimitError(
+            f"--controls: at most {LIMITS['control_poses']} control poses, got "
+            f"{count}"
+            + ("" if args.controls else f" (one per pose of {given.file}): give --controls")
+        )
     return degree
 
 
 def _cli_message(message: str, given: _Given) -> str:
     """A library message under the CLI's names: ``poses[4]`` becomes the file's row."""
+
     def row(match):
         i = int(match.group(1))
         return f"row {given.rows[i]}" if 0 <= i < len(given.rows) else match.group(0)
@@ -144,7 +208,7 @@ def _cli_message(message: str, given: _Given) -> str:
         return f"{given.file}: " + re.sub(r"poses\[(\d+)\]", row, message)
     for name in ("controls", "degree", "e", "frame", "weights"):
         if message.startswith(f"{name}:"):
-            return f"--{name.replace('_', '-')}{message[len(name):]}"
+            return f"--{name.replace('_', '-')}{message[len(name) :]}"
     return f"{given.file}: {message}"
 
 
@@ -177,8 +241,7 @@ def _read_poses(spec: str) -> _Given:
     if file.lower().endswith(".toml"):
         sc, mover = _scenario_mover(spec, "POSES")
         poses = mover.poses_array
-        return _Given(spec, poses, [i + 1 for i in range(poses.shape[0])], scenario=sc,
-                      mover=mover)
+        return _Given(spec, poses, [i + 1 for i in range(poses.shape[0])], scenario=sc, mover=mover)
     return _read_csv(spec)
 
 
@@ -194,25 +257,34 @@ def _read_csv(file: str) -> _Given:
     header = [h.strip() for h in next(csv.reader([lines[0][1]]))]
     for col in _COLUMNS:
         if col not in header:
-            raise UsageError(f"{file}: row {lines[0][0]}: missing column {col!r} (the header "
-                             f"must name x,y,theta_deg; optional s, weight), got "
-                             f"{','.join(header)!r}")
+            raise UsageError(
+                f"{file}: row {lines[0][0]}: missing column {col!r} (the header "
+                f"must name x,y,theta_deg; optional s, weight), got "
+                f"{','.join(header)!r}"
+            )
     for col in header:
         if col not in _COLUMNS + _OPTIONAL or header.count(col) > 1:
-            raise UsageError(f"{file}: row {lines[0][0]}, {col}: unknown or repeated column "
-                             f"(allowed: {', '.join(_COLUMNS + _OPTIONAL)})")
+            raise UsageError(
+                f"{file}: row {lines[0][0]}, {col}: unknown or repeated column "
+                f"(allowed: {', '.join(_COLUMNS + _OPTIONAL)})"
+            )
     if len(lines) - 1 > LIMITS["samples"]:
         raise LimitError(f"{file}: at most {LIMITS['samples']} poses, got {len(lines) - 1}")
     values = {col: [] for col in header}
     for row, ln in lines[1:]:
         cells = [c.strip() for c in next(csv.reader([ln]))]
         if len(cells) != len(header):
-            raise UsageError(f"{file}: row {row}: expected {len(header)} values "
-                             f"({','.join(header)}), got {len(cells)}")
+            raise UsageError(
+                f"{file}: row {row}: expected {len(header)} values "
+                f"({','.join(header)}), got {len(cells)}"
+            )
         for col, cell in zip(header, cells, strict=True):
             values[col].append(_number(cell, file, row, col))
-    poses = np.column_stack([values["x"], values["y"], np.deg2rad(values["theta_deg"])]) \
-        if len(lines) > 1 else np.zeros((0, 3))
+    poses = (
+        np.column_stack([values["x"], values["y"], np.deg2rad(values["theta_deg"])])
+        if len(lines) > 1
+        else np.zeros((0, 3))
+    )
     rows = [r for r, _ in lines[1:]]
     s = np.array(values["s"]) if "s" in values else None
     weight = np.array(values["weight"]) if "weight" in values else None
@@ -226,8 +298,10 @@ def _number(cell: str, file: str, row: int, col: str) -> float:
         raise UsageError(f"{file}: row {row}, {col}: not a number, got {cell!r}") from None
     limit = LIMITS["abs_angle_deg"] if col == "theta_deg" else LIMITS["abs_value"]
     if not np.isfinite(v) or abs(v) > limit:
-        raise UsageError(f"{file}: row {row}, {col}: must be finite and at most {limit:g} in "
-                         f"magnitude, got {cell!r}")
+        raise UsageError(
+            f"{file}: row {row}, {col}: must be finite and at most {limit:g} in "
+            f"magnitude, got {cell!r}"
+        )
     if col == "weight" and not v > 0:
         raise UsageError(f"{file}: row {row}, weight: must be > 0, got {cell!r}")
     return v
@@ -243,8 +317,10 @@ def _body(spec: str | None, given: _Given):
 
     if spec is None:
         if given.mover is None:
-            raise UsageError("--body: required when POSES is a CSV file (box:WxH, "
-                             "ellipse:WxH or a scenario file)")
+            raise UsageError(
+                "--body: required when POSES is a CSV file (box:WxH, "
+                "ellipse:WxH or a scenario file)"
+            )
         shape = given.mover.body
     else:
         m = _SHORTHAND.fullmatch(spec.strip())
@@ -252,16 +328,19 @@ def _body(spec: str | None, given: _Given):
             try:
                 w, h = float(m.group(2)), float(m.group(3))
             except ValueError:
-                raise UsageError(f"--body: expected {m.group(1)}:WxH with two numbers, got "
-                                 f"{spec!r}") from None
+                raise UsageError(
+                    f"--body: expected {m.group(1)}:WxH with two numbers, got {spec!r}"
+                ) from None
             if not (np.isfinite(w) and np.isfinite(h) and w > 0 and h > 0):
-                raise UsageError(f"--body: width and height must be finite and > 0, got "
-                                 f"{spec!r}")
+                raise UsageError(f"--body: width and height must be finite and > 0, got {spec!r}")
             shape = Box((w, h)) if m.group(1).lower() == "box" else Ellipse(w / 2, h / 2)
-        elif spec.lower().startswith(("box:", "ellipse:")) or not _split_name(spec)[0] \
-                .lower().endswith(".toml"):
-            raise UsageError(f"--body: expected box:WxH, ellipse:WxH or a scenario file "
-                             f"(FILE.toml or FILE.toml:NAME), got {spec!r}")
+        elif spec.lower().startswith(("box:", "ellipse:")) or not _split_name(spec)[
+            0
+        ].lower().endswith(".toml"):
+            raise UsageError(
+                f"--body: expected box:WxH, ellipse:WxH or a scenario file "
+                f"(FILE.toml or FILE.toml:NAME), got {spec!r}"
+            )
         else:
             shape = _scenario_mover(spec, "--body")[1].body
     try:
@@ -282,23 +361,44 @@ def _outputs(out: Path, res, given: _Given, shape, body, principal, args, parame
 
     control = compose(res.control, inverse(np.asarray(body.offset)))
     name = given.mover.name if given.mover is not None else "fitted"
-    mover = Mover(name=name, body=shape, poses=tuple(tuple(map(float, p)) for p in control),
-                  weights=tuple(float(w) for w in res.weights),
-                  e=None if args.e is None else float(args.e), frame=args.frame,
-                  motion=res.kind, degree=res.degree if res.kind == "bspline" else None,
-                  knots=tuple(map(float, res.knots)) if res.kind == "bspline" else None)
+    mover = Mover(
+        name=name,
+        body=shape,
+        poses=tuple(tuple(map(float, p)) for p in control),
+        weights=tuple(float(w) for w in res.weights),
+        e=None if args.e is None else float(args.e),
+        frame=args.frame,
+        motion=res.kind,
+        degree=res.degree if res.kind == "bspline" else None,
+        knots=tuple(map(float, res.knots)) if res.kind == "bspline" else None,
+    )
     stem = Path(_split_name(given.file)[0]).stem
-    sc = Scenario(name=f"{stem}-fitted", movers=(mover,),
-                  description=f"A {res.kind} motion fitted by shapemotion fit to the poses "
-                              f"of {given.file} in the object norm (Eq. 5).")
+    sc = Scenario(
+        name=f"{stem}-fitted",
+        movers=(mover,),
+        description=f"A {res.kind} motion fitted by shapemotion fit to the poses "
+        f"of {given.file} in the object norm (Eq. 5).",
+    )
     if given.scenario is not None:
         sc = sc.replace(obstacles=given.scenario.obstacles, playback=given.scenario.playback)
-    settings = {"kind": args.kind, "degree": res.degree, "controls": res.control.shape[0],
-                "e": res.e, "frame": args.frame, "fit_weights": bool(args.fit_weights),
-                "parametrize": parametrize, "free_ends": bool(args.free_ends),
-                "body": args.body or f"{given.file} (its mover's body)"}
-    d = report.fit_to_dict(res, offset=body.offset, source=given.file, rows=given.rows,
-                           settings=settings)
+    settings = {
+        "kind": args.kind,
+        "degree": res.degree,
+        "controls": res.control.shape[0],
+        "e": res.e,
+        "frame": args.frame,
+        "fit_weights": bool(args.fit_weights),
+        "parametrize": parametrize,
+        "free_ends": bool(args.free_ends),
+        "body": args.body or f"{given.file} (its mover's body)",
+    }
+    d = report.fit_to_dict(
+        res, offset=body.offset, source=given.file, rows=given.rows, settings=settings
+    )
     png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit")
-    return {out / "fit.toml": scenario_to_toml(sc), out / "fit.json": report.to_json(d),
-            out / "fit.md": report.to_markdown(d), out / "fit.png": png}
+    return {
+        out / "fit.toml": scenario_to_toml(sc),
+        out / "fit.json": report.to_json(d),
+        out / "fit.md": report.to_markdown(d),
+        out / "fit.png": png,
+    }

@@ -7,5 +7,12 @@ between the motion at each pose's parameter and the pose (docs/fit.md).
 from shapemotion.fit.core import KINDS, METRICS, FitResult, fit_motion
 from shapemotion.fit.params import PARAMETRIZATIONS, averaged_knots, parameters
 
-__all__ = ["KINDS", "METRICS", "PARAMETRIZATIONS", "FitResult", "averaged_knots",
-           "fit_motion", "parameters"]
+__all__ = [
+    "KINDS",
+    "METRICS",
+    "PARAMETRIZATIONS",
+    "FitResult",
+    "averaged_knots",
+    "fit_motion",
+    "parameters",
+]

@@ -102,8 +102,14 @@ def _components(xs, ys, ts, ws, alphas, e2):
         new = {k: [] for k in ("hx", "wx", "hy", "wy", "ht", "wt")}
         for i, a in enumerate(alpha):
             fx, fy = _f_xy(a, theta[i + 1] - theta[i], e2)
-            for key, h, f in (("hx", hx, fx), ("wx", wx, fx), ("hy", hy, fy), ("wy", wy, fy),
-                              ("ht", ht, a), ("wt", wt, a)):
+            for key, h, f in (
+                ("hx", hx, fx),
+                ("wx", wx, fx),
+                ("hy", hy, fy),
+                ("wy", wy, fy),
+                ("ht", ht, a),
+                ("wt", wt, a),
+            ):
                 new[key].append(_lerp(h[i], h[i + 1], f))
         hx, wx, hy, wy, ht, wt = (new[k] for k in ("hx", "wx", "hy", "wy", "ht", "wt"))
         theta = [h / w for h, w in zip(ht, wt, strict=True)]

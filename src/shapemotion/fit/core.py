@@ -100,8 +100,16 @@ class _Spec:
     def motion(self, ctrl, w, s, order=0):
         if self.kind == "bezier":
             return casteljau(ctrl, s, e=self.e, weights=w, frame=self.frame, order=order)
-        return bspline(ctrl, s, e=self.e, weights=w, degree=self.degree, knots=self.knots,
-                       frame=self.frame, order=order)
+        return bspline(
+            ctrl,
+            s,
+            e=self.e,
+            weights=w,
+            degree=self.degree,
+            knots=self.knots,
+            frame=self.frame,
+            order=order,
+        )
 
 
 @dataclass(frozen=True)
@@ -138,12 +146,29 @@ class _Metric:
         return r, r1, r2
 
 
-def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=None, e=None,
-               frame: str = "start", fit_weights: bool = False,
-               parametrize: str = "objectnorm", params=None, pose_weights=None,
-               free_ends: bool = False, knots=None, weights=None, metric: str = "object",
-               angle_scale: float = 1.0, refine=None, compare: bool = True,
-               jacobian: str = "exact") -> FitResult:
+def fit_motion(
+    poses,
+    *,
+    a,
+    b,
+    kind: str = "bspline",
+    degree: int = 3,
+    controls=None,
+    e=None,
+    frame: str = "start",
+    fit_weights: bool = False,
+    parametrize: str = "objectnorm",
+    params=None,
+    pose_weights=None,
+    free_ends: bool = False,
+    knots=None,
+    weights=None,
+    metric: str = "object",
+    angle_scale: float = 1.0,
+    refine=None,
+    compare: bool = True,
+    jacobian: str = "exact",
+) -> FitResult:
     """Fit a shape-dependent motion through or near given poses in the object norm.
 
     Parameters
@@ -204,15 +229,27 @@ def fit_motion(poses, *, a, b, kind: str = "bspline", degree: int = 3, controls=
     >>> res.control.shape, bool(res.rms_norm < 0.01)
     ((5, 3), True)
     """
-    same = {"kind": kind, "degree": degree, "controls": controls, "e": e, "frame": frame,
-            "params": params, "pose_weights": pose_weights, "knots": knots, "weights": weights,
-            "jacobian": jacobian}
-    prob = _setup(poses, a=a, b=b, parametrize=parametrize, metric=metric,
-                  angle_scale=angle_scale, **same)
+    same = {
+        "kind": kind,
+        "degree": degree,
+        "controls": controls,
+        "e": e,
+        "frame": frame,
+        "params": params,
+        "pose_weights": pose_weights,
+        "knots": knots,
+        "weights": weights,
+        "jacobian": jacobian,
+    }
+    prob = _setup(
+        poses, a=a, b=b, parametrize=parametrize, metric=metric, angle_scale=angle_scale, **same
+    )
     if not free_ends and (prob.s[0] != 0.0 or prob.s[-1] != 1.0):
         i = 0 if prob.s[0] != 0.0 else prob.s.shape[0] - 1
-        raise InputError(f"params[{i}]: must be {0 if i == 0 else 1} when the end poses are "
-                         f"matched exactly (free_ends=False), got {prob.s[i]:g}")
+        raise InputError(
+            f"params[{i}]: must be {0 if i == 0 else 1} when the end poses are "
+            f"matched exactly (free_ends=False), got {prob.s[i]:g}"
+        )
     refine = parametrize != "given" if refine is None else bool(refine)
     flags = {"fit_weights": bool(fit_weights), "free_ends": bool(free_ends), "refine": refine}
     res = _solve(prob, **flags)
@@ -225,11 +262,19 @@ def _with_baseline(res, prob, flags, poses, a, b, parametrize, same) -> FitResul
     The problem is not convex: the baseline's solution is also a second start of the
     object-norm fit, so the result never has a larger object-norm objective than it.
     """
-    base = fit_motion(poses, a=a, b=b, fit_weights=flags["fit_weights"],
-                      free_ends=flags["free_ends"],
-                      parametrize="chord" if parametrize == "objectnorm" else parametrize,
-                      metric="xytheta", angle_scale=1.0, refine=flags["refine"],
-                      compare=False, **same)
+    base = fit_motion(
+        poses,
+        a=a,
+        b=b,
+        fit_weights=flags["fit_weights"],
+        free_ends=flags["free_ends"],
+        parametrize="chord" if parametrize == "objectnorm" else parametrize,
+        metric="xytheta",
+        angle_scale=1.0,
+        refine=flags["refine"],
+        compare=False,
+        **same,
+    )
     alt = _solve(prob, **flags, start=(base.control, base.weights, base.params))
     best = alt if alt.objective < res.objective else res
     return replace(best, baseline=base, evaluations=res.evaluations + alt.evaluations)
@@ -248,8 +293,25 @@ class _Problem:
     jacobian: str
 
 
-def _setup(poses, *, a, b, kind, degree, controls, e, frame, parametrize, params,
-           pose_weights, knots, weights, metric, angle_scale, jacobian) -> _Problem:
+def _setup(
+    poses,
+    *,
+    a,
+    b,
+    kind,
+    degree,
+    controls,
+    e,
+    frame,
+    parametrize,
+    params,
+    pose_weights,
+    knots,
+    weights,
+    metric,
+    angle_scale,
+    jacobian,
+) -> _Problem:
     p = as_poses(poses, "poses", allow_single=False)
     a, b = _axes(a, b)
     if kind not in KINDS:
@@ -292,14 +354,16 @@ def _count_degree(kind, degree, controls, n) -> tuple[int, int]:
         count = int(controls)
     deg = count - 1 if kind == "bezier" else int(degree)
     if count < deg + 1 or count < 2:
-        raise InputError(f"controls: degree {deg} needs at least {deg + 1} control poses, "
-                         f"got {count}")
+        raise InputError(
+            f"controls: degree {deg} needs at least {deg + 1} control poses, got {count}"
+        )
     if n < count:
-        raise InputError(f"poses: {count} control poses need at least {count} given poses, "
-                         f"got {n}")
+        raise InputError(f"poses: {count} control poses need at least {count} given poses, got {n}")
     if count > limit:
-        raise InputError(f"controls: at most {limit} control poses (the scenario limit), "
-                         f"got {count}; give fewer controls")
+        raise InputError(
+            f"controls: at most {limit} control poses (the scenario limit), "
+            f"got {count}; give fewer controls"
+        )
     return count, deg
 
 
@@ -317,14 +381,27 @@ def _positive(values, n: int, name: str) -> np.ndarray:
 
 
 def _solve(prob: _Problem, *, fit_weights, free_ends, refine, start=None) -> FitResult:
-    ctrl, w, s, nfev = solve.run(prob, fit_weights=fit_weights, free_ends=free_ends,
-                                 refine=refine, start=start)
+    ctrl, w, s, nfev = solve.run(
+        prob, fit_weights=fit_weights, free_ends=free_ends, refine=refine, start=start
+    )
     spec = prob.spec
     m = spec.motion(ctrl, w, s)
     return FitResult(
-        kind=spec.kind, degree=spec.degree, control=ctrl, weights=w, knots=spec.knots,
-        e=spec.e, frame=spec.frame, a=prob.a, b=prob.b, metric=prob.metric.name, params=s,
-        fitted=m, residual_norm=shape_distance(m, prob.poses, prob.a, prob.b),
+        kind=spec.kind,
+        degree=spec.degree,
+        control=ctrl,
+        weights=w,
+        knots=spec.knots,
+        e=spec.e,
+        frame=spec.frame,
+        a=prob.a,
+        b=prob.b,
+        metric=prob.metric.name,
+        params=s,
+        fitted=m,
+        residual_norm=shape_distance(m, prob.poses, prob.a, prob.b),
         residual_position=np.hypot(*(m[:, :2] - prob.poses[:, :2]).T),
         residual_deg=np.abs(np.rad2deg(m[:, 2] - prob.poses[:, 2])),
-        objective=solve.objective(prob, ctrl, w, s), evaluations=nfev)
+        objective=solve.objective(prob, ctrl, w, s),
+        evaluations=nfev,
+    )

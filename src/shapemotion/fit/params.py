@@ -55,15 +55,18 @@ def parameters(poses: np.ndarray, method: str, *, a: float, b: float, given=None
     elif method == "chord":
         step = np.sqrt(np.sum(np.diff(poses, axis=0) ** 2, axis=1))
     else:
-        raise InputError(f"parametrize: must be one of {', '.join(PARAMETRIZATIONS)}, "
-                         f"got {method!r}")
+        raise InputError(
+            f"parametrize: must be one of {', '.join(PARAMETRIZATIONS)}, got {method!r}"
+        )
     scale = float(np.max(step)) if step.size else 0.0
     zero = step <= 1e-12 * max(scale, 1e-300)
     if zero.any():
         i = int(np.argmax(zero)) + 1
         what = "object-norm distance" if method == "objectnorm" else "chord length"
-        raise InputError(f"poses[{i}]: equal to poses[{i - 1}] ({what} 0), so the two would "
-                         f"get one parameter; remove the duplicate or give parameters")
+        raise InputError(
+            f"poses[{i}]: equal to poses[{i - 1}] ({what} 0), so the two would "
+            f"get one parameter; remove the duplicate or give parameters"
+        )
     cum = np.concatenate([[0.0], np.cumsum(step)])
     out = cum / cum[-1]
     out[-1] = 1.0

@@ -53,24 +53,35 @@ def fit_to_dict(res: FitResult, *, offset, source: str, rows=None, settings=None
     per_pose = []
     base = res.baseline
     for i in range(n):
-        entry = {"row": rows[i], "s": _num(res.params[i]),
-                 "object_norm": _num(res.residual_norm[i]),
-                 "position": _num(res.residual_position[i]),
-                 "degrees": _num(res.residual_deg[i])}
+        entry = {
+            "row": rows[i],
+            "s": _num(res.params[i]),
+            "object_norm": _num(res.residual_norm[i]),
+            "position": _num(res.residual_position[i]),
+            "degrees": _num(res.residual_deg[i]),
+        }
         if base is not None:
             entry["xytheta_fit_object_norm"] = _num(base.residual_norm[i])
         per_pose.append(entry)
     out = {
         "source": source,
         "settings": dict(settings or {}),
-        "kind": res.kind, "degree": res.degree, "e": _num(res.e), "frame": res.frame,
-        "a": _num(res.a), "b": _num(res.b),
-        "offset": {"x": _num(offset[0]), "y": _num(offset[1]),
-                   "theta_deg": _num(np.rad2deg(offset[2]))},
+        "kind": res.kind,
+        "degree": res.degree,
+        "e": _num(res.e),
+        "frame": res.frame,
+        "a": _num(res.a),
+        "b": _num(res.b),
+        "offset": {
+            "x": _num(offset[0]),
+            "y": _num(offset[1]),
+            "theta_deg": _num(np.rad2deg(offset[2])),
+        },
         "control_poses": _poses(res.control, offset),
         "control_poses_principal": [
             {"x": _num(x), "y": _num(y), "theta_deg": _num(np.rad2deg(t))}
-            for x, y, t in res.control],
+            for x, y, t in res.control
+        ],
         "weights": [_num(w) for w in res.weights],
         "knots": [_num(t) for t in res.knots],
         "parameters": [_num(s) for s in res.params],
@@ -80,8 +91,7 @@ def fit_to_dict(res: FitResult, *, offset, source: str, rows=None, settings=None
         "evaluations": res.evaluations,
     }
     if base is not None:
-        out["xytheta_fit"] = {"metric": "unit-weight x, y, theta (radians)",
-                              **_summary(base)}
+        out["xytheta_fit"] = {"metric": "unit-weight x, y, theta (radians)", **_summary(base)}
     return out
 
 
@@ -96,33 +106,74 @@ def _row(cells) -> str:
 def to_markdown(d: dict) -> str:
     """fit.md: the settings, the residual summary against the x, y, θ fit, the tables."""
     s = d["summary"]
-    lines = [f"# Fit of {d['source']}", "",
-             f"{d['kind']} motion, degree {d['degree']}, {len(d['control_poses'])} control "
-             f"poses, e = {d['e']:g}, frame {d['frame']}; object norm of a body with "
-             f"a = {d['a']:.6g}, b = {d['b']:.6g} (Eq. 5).", "",
-             "## Residuals", "",
-             _row(["fit", "object norm max", "object norm RMS", "position max",
-                   "position RMS", "degrees max", "degrees RMS"]),
-             _row(["---"] * 7)]
+    lines = [
+        f"# Fit of {d['source']}",
+        "",
+        f"{d['kind']} motion, degree {d['degree']}, {len(d['control_poses'])} control "
+        f"poses, e = {d['e']:g}, frame {d['frame']}; object norm of a body with "
+        f"a = {d['a']:.6g}, b = {d['b']:.6g} (Eq. 5).",
+        "",
+        "## Residuals",
+        "",
+        _row(
+            [
+                "fit",
+                "object norm max",
+                "object norm RMS",
+                "position max",
+                "position RMS",
+                "degrees max",
+                "degrees RMS",
+            ]
+        ),
+        _row(["---"] * 7),
+    ]
 
     def summary_row(name, t):
-        return _row([name, f"{t['object_norm']['max']:.6g}", f"{t['object_norm']['rms']:.6g}",
-                     f"{t['position']['max']:.6g}", f"{t['position']['rms']:.6g}",
-                     f"{t['degrees']['max']:.6g}", f"{t['degrees']['rms']:.6g}"])
+        return _row(
+            [
+                name,
+                f"{t['object_norm']['max']:.6g}",
+                f"{t['object_norm']['rms']:.6g}",
+                f"{t['position']['max']:.6g}",
+                f"{t['position']['rms']:.6g}",
+                f"{t['degrees']['max']:.6g}",
+                f"{t['degrees']['rms']:.6g}",
+            ]
+        )
 
     lines.append(summary_row("object norm (this fit)", s))
     if "xytheta_fit" in d:
         lines.append(summary_row("unit-weight x, y, θ", d["xytheta_fit"]))
-    lines += ["", "## Control poses (the body's own frame)", "",
-              _row(["#", "x", "y", "θ (°)", "weight"]), _row(["---"] * 5)]
+    lines += [
+        "",
+        "## Control poses (the body's own frame)",
+        "",
+        _row(["#", "x", "y", "θ (°)", "weight"]),
+        _row(["---"] * 5),
+    ]
     for i, (p, w) in enumerate(zip(d["control_poses"], d["weights"], strict=True)):
-        lines.append(_row([i, f"{p['x']:.6g}", f"{p['y']:.6g}", f"{p['theta_deg']:.6g}",
-                           f"{w:.6g}"]))
-    lines += ["", "## Given poses", "",
-              _row(["row", "s", "object norm", "position", "degrees", "x, y, θ fit"]),
-              _row(["---"] * 6)]
+        lines.append(
+            _row([i, f"{p['x']:.6g}", f"{p['y']:.6g}", f"{p['theta_deg']:.6g}", f"{w:.6g}"])
+        )
+    lines += [
+        "",
+        "## Given poses",
+        "",
+        _row(["row", "s", "object norm", "position", "degrees", "x, y, θ fit"]),
+        _row(["---"] * 6),
+    ]
     for r in d["residuals"]:
-        lines.append(_row([r["row"], f"{r['s']:.6g}", f"{r['object_norm']:.3g}",
-                           f"{r['position']:.3g}", f"{r['degrees']:.3g}",
-                           f"{r.get('xytheta_fit_object_norm', float('nan')):.3g}"]))
+        lines.append(
+            _row(
+                [
+                    r["row"],
+                    f"{r['s']:.6g}",
+                    f"{r['object_norm']:.3g}",
+                    f"{r['position']:.3g}",
+                    f"{r['degrees']:.3g}",
+                    f"{r.get('xytheta_fit_object_norm', float('nan')):.3g}",
+                ]
+            )
+        )
     return "\n".join(lines) + "\n"

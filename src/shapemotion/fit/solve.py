@@ -67,8 +67,9 @@ def _jac(prob, lay, ctrl, w, s) -> np.ndarray:
     """Exact Jacobian of :func:`_resid` w.r.t. the layout's unknowns, (3K, unknowns)."""
     spec, rows = prob.spec, lay.rows
     sq, sr = np.sqrt(prob.omega[rows]), s[rows]
-    m, jm = pose_jacobian(ctrl, sr, e=spec.e, weights=w, degree=spec.degree,
-                          knots=spec.knots, frame=spec.frame)
+    m, jm = pose_jacobian(
+        ctrl, sr, e=spec.e, weights=w, degree=spec.degree, knots=spec.knots, frame=spec.frame
+    )
     scale = np.stack([sq, sq, sq * prob.metric.dtheta(m, prob.poses[rows])], axis=1)  # dρ/dM
     jm *= scale[:, :, None, None]
     k = rows.size
@@ -96,9 +97,18 @@ def _lsq(prob, lay, ctrl, w, s, tol=_TOL):
     lo, hi = lay.bounds()
     z0 = np.clip(z0, lo, hi)
     fun, jac = _residual_fns(prob, lay, ctrl, w, s)
-    res = least_squares(fun, z0, jac=jac if prob.jacobian == "exact" else "2-point",
-                        bounds=(lo, hi), method="trf", x_scale="jac", ftol=tol, xtol=tol,
-                        gtol=tol, max_nfev=100 + 10 * z0.size)
+    res = least_squares(
+        fun,
+        z0,
+        jac=jac if prob.jacobian == "exact" else "2-point",
+        bounds=(lo, hi),
+        method="trf",
+        x_scale="jac",
+        ftol=tol,
+        xtol=tol,
+        gtol=tol,
+        max_nfev=100 + 10 * z0.size,
+    )
     c, ww = lay.unpack(res.x, ctrl, w)
     return c, ww, s, int(res.nfev)
 
@@ -132,8 +142,11 @@ def initial_controls(prob, lay) -> np.ndarray:
 def _newton_terms(prob, ctrl, w, s, target):
     """``g = |ρ|²`` and its first two s-derivatives, from one order-2 motion evaluation."""
     r, r1, r2 = prob.metric.jets(prob.spec.motion(ctrl, w, s, order=2), target)
-    return (np.sum(r * r, axis=1), 2.0 * np.sum(r * r1, axis=1),
-            2.0 * (np.sum(r1 * r1, axis=1) + np.sum(r * r2, axis=1)))
+    return (
+        np.sum(r * r, axis=1),
+        2.0 * np.sum(r * r1, axis=1),
+        2.0 * (np.sum(r1 * r1, axis=1) + np.sum(r * r2, axis=1)),
+    )
 
 
 def project(prob, ctrl, w, s, idx, iterations: int = 12) -> np.ndarray:
@@ -251,9 +264,18 @@ def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool, start=None):
     fun, jac, best = _reduced_fns(prob, lay, ctrl, w, s)
     z0 = lay.pack(ctrl, w)
     lo, hi = lay.bounds()
-    res = least_squares(fun, z0, jac=jac if prob.jacobian == "exact" else "2-point",
-                        bounds=(lo, hi), method="trf", x_scale="jac", ftol=_TOL, xtol=_TOL,
-                        gtol=_TOL, max_nfev=100 + 10 * z0.size)
+    res = least_squares(
+        fun,
+        z0,
+        jac=jac if prob.jacobian == "exact" else "2-point",
+        bounds=(lo, hi),
+        method="trf",
+        x_scale="jac",
+        ftol=_TOL,
+        xtol=_TOL,
+        gtol=_TOL,
+        max_nfev=100 + 10 * z0.size,
+    )
     c2, w2 = lay.unpack(res.x, ctrl, w)
     s2 = project(prob, c2, w2, best["s"], lay.moving)
     if objective(prob, c2, w2, s2) <= obj:

@@ -196,4 +196,3 @@ def _hertel_mehlhorn(v: np.ndarray, tris: np.ndarray) -> list[list[int]]:
             e = nxt[e]
         faces.append(face)
     return faces
-

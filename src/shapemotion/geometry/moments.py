@@ -213,7 +213,6 @@ def inertia_ellipse(vertices) -> InertiaEllipse:
     return InertiaEllipse(area, c, a, b, b / a, angle)
 
 
-
 def radius_max(vertices, center=(0.0, 0.0)) -> float:
     """Largest distance of a vertex from ``center``.
 

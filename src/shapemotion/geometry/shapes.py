@@ -80,7 +80,6 @@ def _area_preserving_scale(n: int) -> float:
     return math.sqrt(step / math.sin(step))
 
 
-
 def box_vertices(w, h, center=(0.0, 0.0), angle=0.0) -> np.ndarray:
     """Corners of a ``w × h`` rectangle centred on ``center`` and turned by ``angle``.
 
@@ -163,8 +162,6 @@ def _capsule(p, q, r: float, segments: int) -> np.ndarray:
     cap_q = np.column_stack([q[0] + rr * ring[0], q[1] + rr * ring[1]])
     cap_p = np.column_stack([p[0] - rr * ring[0], p[1] - rr * ring[1]])
     return np.concatenate([cap_q, cap_p])
-
-
 
 
 # --------------------------------------------------------------------------- the dispatch
@@ -272,14 +269,20 @@ def _segment_radius(shape: Segment) -> float:
 
 _KINDS: dict[type, _Kind] = {
     Box: _Kind("box", _box_outline, _box_bounds, convex=True),
-    PolygonShape: _Kind("polygon", _polygon_outline, _polygon_bounds,
-                        count=lambda shape: len(shape.vertices)),
-    Ellipse: _Kind("ellipse", _ellipse_outline, _ellipse_bounds,
-                   count=lambda shape: int(shape.segments), convex=True),
-    Circle: _Kind("circle", _circle_outline, _circle_bounds, pymunk=_circle_pymunk,
-                  convex=True),
-    Segment: _Kind("segment", _segment_outline, _segment_bounds, pymunk=_segment_pymunk,
-                   convex=True),
+    PolygonShape: _Kind(
+        "polygon", _polygon_outline, _polygon_bounds, count=lambda shape: len(shape.vertices)
+    ),
+    Ellipse: _Kind(
+        "ellipse",
+        _ellipse_outline,
+        _ellipse_bounds,
+        count=lambda shape: int(shape.segments),
+        convex=True,
+    ),
+    Circle: _Kind("circle", _circle_outline, _circle_bounds, pymunk=_circle_pymunk, convex=True),
+    Segment: _Kind(
+        "segment", _segment_outline, _segment_bounds, pymunk=_segment_pymunk, convex=True
+    ),
 }
 
 

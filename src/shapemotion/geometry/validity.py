@@ -272,4 +272,3 @@ def _check_simple(v: np.ndarray, name: str) -> None:
             f"edge {(i + 1) % m}-{(i + 2) % m})"
         )
     raise InputError(f"{name}: self-intersecting")
-

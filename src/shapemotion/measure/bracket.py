@@ -91,17 +91,18 @@ def _losses(W: np.ndarray, delta: np.ndarray) -> float:
     ua = np.where(ua > 0, ua + 1e-9, 0.0)
     ub = np.where(ub < 1, ub - 1e-9, 1.0)
     corners = [jplus(t, u) for t in (0.0, 1.0) for u in (ua, ub)]
-    band = (ub > ua) & np.all([J_ > 0 for J_ in _corner_values(J00, J01, J10, J11, ua, ub)],
-                              axis=0)
+    band = (ub > ua) & np.all([J_ > 0 for J_ in _corner_values(J00, J01, J10, J11, ua, ub)], axis=0)
     da = np.hypot(*(W[1:] - W[:-1]).transpose(2, 0, 1))  # (N-1, M): chord of vertex j
     db = np.roll(da, -1, axis=1)  # and of vertex j + 1
     d = delta[:, None]
     side = (1 - ua) * da + ua * db + (1 - ub) * da + ub * db  # chord lengths at ua and ub
     strips = 2.0 * d * side + 2.0 * np.pi * d * d
-    below = ua * np.maximum(np.maximum(jplus(0.0, 0.0), jplus(1.0, 0.0)),
-                            np.maximum(corners[0], corners[2]))
-    above = (1 - ub) * np.maximum(np.maximum(jplus(0.0, 1.0), jplus(1.0, 1.0)),
-                                  np.maximum(corners[1], corners[3]))
+    below = ua * np.maximum(
+        np.maximum(jplus(0.0, 0.0), jplus(1.0, 0.0)), np.maximum(corners[0], corners[2])
+    )
+    above = (1 - ub) * np.maximum(
+        np.maximum(jplus(0.0, 1.0), jplus(1.0, 1.0)), np.maximum(corners[1], corners[3])
+    )
     whole = np.max(np.maximum(J, 0.0), axis=0)  # ∫ J⁺ over the square
     loss = np.where(band, np.minimum(strips + below + above, whole), whole)
     return float(np.sum(np.where(J.max(axis=0) > 0, loss, 0.0))) * (1 + 1e-9)

@@ -165,9 +165,14 @@ def _cut_pieces(Jc, a0, a1, b0, b1):
 
     first, last = ok & (t == 0.0), ok & (t == 1.0)
     return (
-        at(lo), at(hi)[:, ::-1], ok, ok[:, ::-1],
-        np.where(first, lo, np.inf).min(-1), np.where(first, hi, -np.inf).max(-1),
-        np.where(last, lo, np.inf).min(-1), np.where(last, hi, -np.inf).max(-1),
+        at(lo),
+        at(hi)[:, ::-1],
+        ok,
+        ok[:, ::-1],
+        np.where(first, lo, np.inf).min(-1),
+        np.where(first, hi, -np.inf).max(-1),
+        np.where(last, lo, np.inf).min(-1),
+        np.where(last, hi, -np.inf).max(-1),
     )
 
 

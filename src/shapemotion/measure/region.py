@@ -82,12 +82,14 @@ def _single_ring(W: np.ndarray, J: np.ndarray):
         return None
     m, n_lead = len(lead), int(lead.sum())
     v = (begins[0] + np.arange(m)) % m  # vertices from the chain's first one
-    ring = np.concatenate([
-        W[:, v[0]],  # path of the chain's first vertex
-        W[-1, v[1 : n_lead + 1]],  # the leading edges at the end
-        W[-2::-1, v[n_lead]],  # path of its last vertex, backward
-        W[0, v[n_lead + 1 :]],  # the trailing boundary at the start
-    ])
+    ring = np.concatenate(
+        [
+            W[:, v[0]],  # path of the chain's first vertex
+            W[-1, v[1 : n_lead + 1]],  # the leading edges at the end
+            W[-2::-1, v[n_lead]],  # path of its last vertex, backward
+            W[0, v[n_lead + 1 :]],  # the trailing boundary at the start
+        ]
+    )
     poly = shapely.polygons(ring)
     return poly if shapely.is_valid(poly) else None
 

@@ -221,16 +221,24 @@ def _bracketed(region: SweptRegion, body, s, poses, poses_at, bracket, rtol) -> 
         s = np.concatenate([s, extra])
         order = np.argsort(s, kind="stable")
         s, poses = s[order], np.concatenate([poses, _call(poses_at, extra)])[order]
-    lower, upper, _ = refine_bracket(body, s, poses, lambda q: _call(poses_at, q), bracket,
-                                     r_max, rtol, MAX_SAMPLES)
+    lower, upper, _ = refine_bracket(
+        body, s, poses, lambda q: _call(poses_at, q), bracket, r_max, rtol, MAX_SAMPLES
+    )
     return dataclasses.replace(region, area_bounds=(lower, upper))
 
 
 # --------------------------------------------------------------------------- public API
 
 
-def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float = 1e-4,
-                 bracket=None, bracket_rtol: float = 1e-3):
+def swept_region(
+    vertices,
+    poses_at,
+    *,
+    samples: int | None = None,
+    rtol: float = 1e-4,
+    bracket=None,
+    bracket_rtol: float = 1e-3,
+):
     """The region a polygon body covers over a continuous motion.
 
     Parameters
@@ -313,8 +321,9 @@ def swept_region(vertices, poses_at, *, samples: int | None = None, rtol: float 
 
 def _check_bracket(poses_at, bracket_rtol) -> float:
     if not callable(poses_at):
-        raise InputError("bracket: needs poses_at as a callable (the grid gets refined), "
-                         "got an array of poses")
+        raise InputError(
+            "bracket: needs poses_at as a callable (the grid gets refined), got an array of poses"
+        )
     return number(bracket_rtol, "bracket_rtol", positive=True)
 
 

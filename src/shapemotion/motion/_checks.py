@@ -15,8 +15,7 @@ from shapemotion import model
 from shapemotion.errors import InputError
 from shapemotion.motion.poses import as_poses
 
-__all__ = ["FRAMES", "check_control", "check_finite", "check_frame", "check_order",
-           "check_weights"]
+__all__ = ["FRAMES", "check_control", "check_finite", "check_frame", "check_order", "check_weights"]
 
 #: Frames the motion functions accept. "pair" is new in the motion package; the
 #: scenario model (``model.FRAMES``) gains it when scenarios can use it.
@@ -27,9 +26,7 @@ def check_control(control, name: str = "control", minimum: int = 2) -> np.ndarra
     """Validate control poses ``(n+1, 3)`` within the model limits."""
     ctrl = as_poses(control, name, allow_single=False)
     if ctrl.shape[0] < minimum:
-        raise InputError(
-            f"{name}: need at least {minimum} control poses, got shape {ctrl.shape}"
-        )
+        raise InputError(f"{name}: need at least {minimum} control poses, got shape {ctrl.shape}")
     check_pose_limits(ctrl, name)
     return ctrl
 

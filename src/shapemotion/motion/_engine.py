@@ -33,6 +33,7 @@ W_MIN_REL = 1e-9
 # derivative that is identically zero is None: control poses and α'' are constant, and
 # skipping their products saves about a third of the work at order 1.
 
+
 def _zs(u, v):
     return u if v is None else (-v if u is None else u - v)
 
@@ -63,8 +64,9 @@ def _mul(a, b):
         out.append(_za(_zm(a[1], b[0]), _zm(a[0], b[1])))
     if len(a) > 2:
         cross = _zm(a[1], b[1])
-        out.append(_za(_za(_zm(a[2], b[0]), None if cross is None else 2.0 * cross),
-                       _zm(a[0], b[2])))
+        out.append(
+            _za(_za(_zm(a[2], b[0]), None if cross is None else 2.0 * cross), _zm(a[0], b[2]))
+        )
     return out
 
 
@@ -77,8 +79,7 @@ def _div(a, b):
         q.append(_zm(_zs(a[1], _zm(q[0], b[1])), inv))
     if len(a) > 2:
         cross = _zm(q[1], b[1])
-        q.append(_zm(_zs(_zs(a[2], None if cross is None else 2.0 * cross), _zm(q[0], b[2])),
-                     inv))
+        q.append(_zm(_zs(_zs(a[2], None if cross is None else 2.0 * cross), _zm(q[0], b[2])), inv))
     return q
 
 
@@ -88,8 +89,7 @@ def _sqrt(a):
         half_inv = 0.5 / h[0]
         h.append(_zm(a[1], half_inv))
     if len(a) > 2:
-        h.append(_zm(_zs(a[2], _zm(2.0 * h[1], h[1]) if h[1] is not None else None),
-                     half_inv))
+        h.append(_zm(_zs(a[2], _zm(2.0 * h[1], h[1]) if h[1] is not None else None), half_inv))
     return h
 
 
@@ -239,8 +239,10 @@ def run(x, y, t, w, alpha_of, e2, *, pair_frame, order, where, s):
     """
     rule = _pair if pair_frame else _components
     out = rule(x, y, t, w, alpha_of, e2, order, where, s)
-    return tuple([np.zeros(s.shape) if v is None else np.broadcast_to(v[0], s.shape)
-                  for v in jet] for jet in out)
+    return tuple(
+        [np.zeros(s.shape) if v is None else np.broadcast_to(v[0], s.shape) for v in jet]
+        for jet in out
+    )
 
 
 def assemble(jets, base, order):

@@ -92,8 +92,17 @@ def _span_tables(t: np.ndarray, count: int, p: int):
     return tables
 
 
-def bspline(control, s, *, e, weights=None, degree: int = 3, knots=None,
-            frame: str = "start", order: int = 0):
+def bspline(
+    control,
+    s,
+    *,
+    e,
+    weights=None,
+    degree: int = 3,
+    knots=None,
+    frame: str = "start",
+    order: int = 0,
+):
     """Poses of a shape-dependent (rational) B-spline motion.
 
     Parameters
@@ -187,6 +196,16 @@ class _Blocks:
             first = int(span[j]) - p + r - 1 + i
             return (first, first + 1), int(span[j])
 
-        jets = _engine.run(x, y, th, np.take(self.w, idx), alpha_of, self.e2, pair_frame=self.pair,
-                           order=order, where=where, s=sb)
+        jets = _engine.run(
+            x,
+            y,
+            th,
+            np.take(self.w, idx),
+            alpha_of,
+            self.e2,
+            pair_frame=self.pair,
+            order=order,
+            where=where,
+            s=sb,
+        )
         return _engine.assemble(jets, self.base, order)

@@ -105,8 +105,18 @@ def casteljau(control, s, *, e, weights=None, frame: str = "start", order: int =
 
     def block(sb, lo):
         alpha = [sb, 1.0, None][: order + 1]
-        jets = _engine.run(x, y, t, wc, lambda level: alpha, e * e, pair_frame=frame == "pair",
-                           order=order, where=where, s=sb)
+        jets = _engine.run(
+            x,
+            y,
+            t,
+            wc,
+            lambda level: alpha,
+            e * e,
+            pair_frame=frame == "pair",
+            order=order,
+            where=where,
+            s=sb,
+        )
         return _engine.assemble(jets, base, order)
 
     out = _engine.chunked(s_arr, order, block)

@@ -13,8 +13,19 @@ __all__ = ["KINDS", "motion_poses"]
 KINDS = ("bezier", "bspline", "through")
 
 
-def motion_poses(kind: str, control, s, *, e, weights=None, frame: str = "start",
-                 degree: int = 3, knots=None, tangents=None, order: int = 0):
+def motion_poses(
+    kind: str,
+    control,
+    s,
+    *,
+    e,
+    weights=None,
+    frame: str = "start",
+    degree: int = 3,
+    knots=None,
+    tangents=None,
+    order: int = 0,
+):
     """Poses (and derivatives) of a motion of any kind.
 
     Parameters

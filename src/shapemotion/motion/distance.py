@@ -180,12 +180,12 @@ def converged_length(
     value, change, samples : float, float, int
         The finest value, the last change on doubling and the samples used.
     """
-    return converged_lengths(poses_at, [length], start=start, rtol=rtol,
-                             max_samples=max_samples)[0]
+    return converged_lengths(poses_at, [length], start=start, rtol=rtol, max_samples=max_samples)[0]
 
 
-def converged_lengths(poses_at, lengths, *, start: int = 257, rtol: float = 1e-10,
-                      max_samples: int = 1 << 20) -> list[tuple[float, float, int]]:
+def converged_lengths(
+    poses_at, lengths, *, start: int = 257, rtol: float = 1e-10, max_samples: int = 1 << 20
+) -> list[tuple[float, float, int]]:
     """:func:`converged_length` for several lengths, sampling the motion once per level.
 
     Each length stops at its own level, so every result equals a separate

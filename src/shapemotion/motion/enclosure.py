@@ -207,8 +207,9 @@ def blend(p: HomPoses, s: Jet, e2: Iv, q: Iv) -> HomPoses:
     def mix(h: Jet, f: Jet) -> Jet:
         return h[:-1] + (h[1:] - h[:-1]) * f
 
-    return HomPoses(mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy),
-                    mix(p.ht, s), mix(p.wt, s))
+    return HomPoses(
+        mix(p.hx, fx), mix(p.wx, fx), mix(p.hy, fy), mix(p.wy, fy), mix(p.ht, s), mix(p.wt, s)
+    )
 
 
 def interpolants(s: Jet, theta12: Jet, e2: Iv, q: Iv) -> tuple[Jet, Jet]:
@@ -301,8 +302,7 @@ class CasteljauEnclosure:
         self.e = check_e(e)
         self.frame = check_frame(frame)
         if self.frame == "pair":  # the interval blend of that frame is not written yet
-            raise InputError("frame: the proven enclosure supports 'start' and 'world', "
-                             "got 'pair'")
+            raise InputError("frame: the proven enclosure supports 'start' and 'world', got 'pair'")
         self.control = ctrl
         local = relative(ctrl[0], ctrl) if frame == "start" else ctrl
         # Translation by the first pose is exact for the recursion (every level is
@@ -339,15 +339,23 @@ class CasteljauEnclosure:
             i = np.argmin(wl, axis=0)
             lvl_low = wl[i, np.arange(m)]
             worse = lvl_low < low
-            low, level, pair = (np.where(worse, lvl_low, low), np.where(worse, r, level),
-                                np.where(worse, i, pair))
-        return (*((h * w.recip())[0] for h, w in ((p.hx, p.wx), (p.hy, p.wy), (p.ht, p.wt))),
-                low, level, pair)
+            low, level, pair = (
+                np.where(worse, lvl_low, low),
+                np.where(worse, r, level),
+                np.where(worse, i, pair),
+            )
+        return (
+            *((h * w.recip())[0] for h, w in ((p.hx, p.wx), (p.hy, p.wy), (p.ht, p.wt))),
+            low,
+            level,
+            pair,
+        )
 
     def poses_at(self, s) -> np.ndarray:
         """Poses of the motion bounded (:func:`casteljau` with the same arguments)."""
-        return casteljau(self.control, np.atleast_1d(s), e=self.e, weights=self.weights,
-                         frame=self.frame)
+        return casteljau(
+            self.control, np.atleast_1d(s), e=self.e, weights=self.weights, frame=self.frame
+        )
 
     def bounds(self, a, b, *, mean_value: bool = True) -> DerivativeBounds:
         """Proven bounds on the derivatives over the steps ``[a[k], b[k]]``.
@@ -409,8 +417,10 @@ def magnitudes(jets, mid_jets, off: Iv, low: np.ndarray) -> list[np.ndarray]:
     d1 = _norm_up(first(0), first(1))
     d2 = _norm_up(x.deriv(2, shape).mag(), y.deriv(2, shape).mag())
     bad = ~(low > 0)
-    return [np.where(bad | ~np.isfinite(v), np.inf, v)
-            for v in (d1, first(2), d2, t.deriv(2, shape).mag())]
+    return [
+        np.where(bad | ~np.isfinite(v), np.inf, v)
+        for v in (d1, first(2), d2, t.deriv(2, shape).mag())
+    ]
 
 
 def _steps(a, b):
@@ -425,8 +435,15 @@ def _steps(a, b):
     return a, b
 
 
-def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
-                  max_rounds: int = 64, mean_value: bool = True) -> DerivativeBounds:
+def bounded_steps(
+    enc: CasteljauEnclosure,
+    a,
+    b,
+    *,
+    min_step: float = 2.0**-30,
+    max_rounds: int = 64,
+    mean_value: bool = True,
+) -> DerivativeBounds:
     """Bounds over the steps, splitting those whose denominators are not excluded.
 
     A step whose bound is ``inf`` is halved, again and again, until every
@@ -459,8 +476,13 @@ def bounded_steps(enc: CasteljauEnclosure, a, b, *, min_step: float = 2.0**-30,
         if stop.any():
             k = int(np.argmax(stop))
             i = int(bd.pair[k])
-            exc = DenominatorError("y", int(bd.level[k]) or 1, (i, i + 1), float(mid_all[k]),
-                                   float(min(at_mid[k], bd.weight_low[k])))
+            exc = DenominatorError(
+                "y",
+                int(bd.level[k]) or 1,
+                (i, i + 1),
+                float(mid_all[k]),
+                float(min(at_mid[k], bd.weight_low[k])),
+            )
             exc.s_interval = (float(a[k]), float(b[k]))
             raise exc
         mid = 0.5 * (a[bad] + b[bad])

@@ -116,23 +116,45 @@ class MotionEnclosure:
     True
     """
 
-    def __init__(self, kind: str, control, *, e, weights=None, frame: str = "start",
-                 degree: int = 3, knots=None, tangents=None):
+    def __init__(
+        self,
+        kind: str,
+        control,
+        *,
+        e,
+        weights=None,
+        frame: str = "start",
+        degree: int = 3,
+        knots=None,
+        tangents=None,
+    ):
         # The motion function checks every argument (and raises its own errors).
-        motion_poses(kind, control, [0.0], e=e, weights=weights, frame=frame, degree=degree,
-                     knots=knots, tangents=tangents)
+        motion_poses(
+            kind,
+            control,
+            [0.0],
+            e=e,
+            weights=weights,
+            frame=frame,
+            degree=degree,
+            knots=knots,
+            tangents=tangents,
+        )
         self.kind, self.frame, self.e = kind, frame, check_e(e)
         self.control = np.asarray(control, dtype=np.float64)
         self.tangents, self.knots_given = tangents, knots
         n = self.control.shape[0]
         self.p = degree if kind == "bspline" else 3 if kind == "through" else n - 1
-        self.weights = (np.ones(n) if weights is None else np.asarray(weights, float))
+        self.weights = np.ones(n) if weights is None else np.asarray(weights, float)
         ee = self.e * self.e
         self._e2 = Iv(_down(ee), _up(ee))
         self._q = Iv(_down(1.0 - self._e2.hi), _up(1.0 - self._e2.lo))
         if kind == "through":
-            tan = catmull_rom_tangents(self.control) if tangents is None else np.asarray(
-                tangents, dtype=np.float64)
+            tan = (
+                catmull_rom_tangents(self.control)
+                if tangents is None
+                else np.asarray(tangents, dtype=np.float64)
+            )
             with np.errstate(all="ignore"):
                 ctrl = segment_controls(self.control, tan, self.e, frame)  # (m, 4, 3)
             local = relative(ctrl[:, :1], ctrl) if frame == "start" else ctrl
@@ -161,8 +183,15 @@ class MotionEnclosure:
         if self.kind == "bezier":
             return casteljau(self.control, s, e=self.e, weights=self.weights, frame=self.frame)
         if self.kind == "bspline":
-            return bspline(self.control, s, e=self.e, weights=self.weights, degree=self.p,
-                           knots=self.knots_given, frame=self.frame)
+            return bspline(
+                self.control,
+                s,
+                e=self.e,
+                weights=self.weights,
+                degree=self.p,
+                knots=self.knots_given,
+                frame=self.frame,
+            )
         return through(self.control, s, e=self.e, frame=self.frame, tangents=self.tangents)
 
     # -- pieces: (step, context, parameter range); the parameter is s, or u for "through"
@@ -226,6 +255,7 @@ class MotionEnclosure:
                 lows.append(np.min([_low(v) for v in ws], axis=0))
             out = (pp.x[0], pp.y[0], pp.t[0])
         else:
+
             def hom(v: Iv) -> Jet:
                 return Jet(v * wiv)
 
@@ -234,8 +264,9 @@ class MotionEnclosure:
             for level in range(1, self.p + 1):
                 hp = blend(hp, self._alpha(level, ctx, s), self._e2, self._q)
                 lows.append(_low(hp.wy.v))
-            out = tuple((h * wv.recip())[0] for h, wv in ((hp.hx, hp.wx), (hp.hy, hp.wy),
-                                                          (hp.ht, hp.wt)))
+            out = tuple(
+                (h * wv.recip())[0] for h, wv in ((hp.hx, hp.wx), (hp.hy, hp.wy), (hp.ht, hp.wt))
+            )
         # lowest weight per piece over the levels, and where (level, pair) it sits
         level = np.zeros(m, dtype=int)
         pair = np.zeros(m, dtype=int)
@@ -270,8 +301,9 @@ class MotionEnclosure:
         starts = np.flatnonzero(np.r_[True, step[1:] != step[:-1]])
         per = [np.maximum.reduceat(v, starts) for v in vals]
         worst = np.lexsort((low, step))[starts]  # the piece of lowest weight per step
-        return DerivativeBounds(a, b, *per, weight_low=low[worst], level=level[worst],
-                                pair=pair[worst])
+        return DerivativeBounds(
+            a, b, *per, weight_low=low[worst], level=level[worst], pair=pair[worst]
+        )
 
     def speed_bound(self, a, b, r_max: float) -> np.ndarray:
         """``sup |d'| + r_max·|θ'|`` over each step (``inf``: split the step)."""
@@ -291,8 +323,17 @@ def _expand(first: np.ndarray, last: np.ndarray):
     return step, k
 
 
-def motion_enclosure(kind: str, control, *, e, weights=None, frame: str = "start",
-                     degree: int = 3, knots=None, tangents=None):
+def motion_enclosure(
+    kind: str,
+    control,
+    *,
+    e,
+    weights=None,
+    frame: str = "start",
+    degree: int = 3,
+    knots=None,
+    tangents=None,
+):
     """The proven enclosure of a motion of any kind (arguments of ``motion_poses``).
 
     Returns a :class:`CasteljauEnclosure` for Bézier motions in frames "start" and
@@ -311,13 +352,30 @@ def motion_enclosure(kind: str, control, *, e, weights=None, frame: str = "start
         raise InputError(f"kind: must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
     if kind == "bezier" and frame in ("start", "world"):
         if degree != 3 or knots is not None or tangents is not None:
-            motion_poses(kind, control, [0.0], e=e, weights=weights, frame=frame,
-                         degree=degree, knots=knots, tangents=tangents)  # names the argument
+            motion_poses(
+                kind,
+                control,
+                [0.0],
+                e=e,
+                weights=weights,
+                frame=frame,
+                degree=degree,
+                knots=knots,
+                tangents=tangents,
+            )  # names the argument
         enc = CasteljauEnclosure(control, e=e, weights=weights, frame=frame)
         enc.breaks = np.zeros(0)
         return enc
-    return MotionEnclosure(kind, control, e=e, weights=weights, frame=frame, degree=degree,
-                           knots=knots, tangents=tangents)
+    return MotionEnclosure(
+        kind,
+        control,
+        e=e,
+        weights=weights,
+        frame=frame,
+        degree=degree,
+        knots=knots,
+        tangents=tangents,
+    )
 
 
 def speed_bound(enc, a, b, r_max: float, *, min_step: float = 2.0**-30) -> np.ndarray:

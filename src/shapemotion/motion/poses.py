@@ -183,4 +183,3 @@ def chord_travel(poses: np.ndarray, r_max: float) -> np.ndarray:
     """
     d = np.diff(poses, axis=-2)
     return np.hypot(d[..., 0], d[..., 1]) + r_max * np.abs(d[..., 2])
-

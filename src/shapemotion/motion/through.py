@@ -142,8 +142,9 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
     e = check_e(e)
     frame = check_frame(frame)
     order = check_order(order)
-    tan = catmull_rom_tangents(keys) if tangents is None else _check_tangents(
-        tangents, keys.shape[0])
+    tan = (
+        catmull_rom_tangents(keys) if tangents is None else _check_tangents(tangents, keys.shape[0])
+    )
     scalar = np.ndim(s) == 0
     s_arr = check_s(s)
     m = keys.shape[0] - 1
@@ -165,9 +166,18 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
         seg = np.minimum((sb * m).astype(np.intp), m - 1)
         alpha = [sb * m - seg, float(m), None][: order + 1]
         x, y, th = (np.take(c, seg, axis=1) for c in comps)
-        jets = _engine.run(x, y, th, ones, lambda level: alpha, e * e,
-                           pair_frame=frame == "pair", order=order,
-                           where=lambda r, i, j: ((i, i + 1), None), s=sb)
+        jets = _engine.run(
+            x,
+            y,
+            th,
+            ones,
+            lambda level: alpha,
+            e * e,
+            pair_frame=frame == "pair",
+            order=order,
+            where=lambda r, i, j: ((i, i + 1), None),
+            s=sb,
+        )
         base = keys[seg] if frame == "start" else None
         return _engine.assemble(jets, base, order)
 

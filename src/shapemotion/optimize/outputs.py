@@ -138,10 +138,17 @@ def _error_bound(problem: Problem, runs, values) -> tuple[float, str]:
     return LENGTH_RTOL * scale, f"relative {LENGTH_RTOL:g} of the larger length"
 
 
-def _improvement(problem: Problem, baseline: Evaluation, best: Evaluation | None,
-                 base_run, best_run) -> dict:
-    out = {"absolute": None, "relative": None, "difference": None, "error_bound": None,
-           "within_error_bound": None, "note": None}
+def _improvement(
+    problem: Problem, baseline: Evaluation, best: Evaluation | None, base_run, best_run
+) -> dict:
+    out = {
+        "absolute": None,
+        "relative": None,
+        "difference": None,
+        "error_bound": None,
+        "within_error_bound": None,
+        "note": None,
+    }
     if best is None:
         out["note"] = "no feasible candidate was found"
         return out
@@ -149,15 +156,19 @@ def _improvement(problem: Problem, baseline: Evaluation, best: Evaluation | None
         out["note"] = "the baseline could not be evaluated"
         return out
     diff = baseline.objective - best.objective
-    bound, how = _error_bound(problem, (base_run, best_run), (baseline.objective,
-                                                              best.objective))
+    bound, how = _error_bound(problem, (base_run, best_run), (baseline.objective, best.objective))
     within = abs(diff) <= bound
     imp = 0.0 if within else diff
-    out.update(absolute=json_float(imp), difference=json_float(diff), error_bound=json_float(bound),
-               within_error_bound=bool(within),
-               relative=json_float(imp / baseline.objective) if baseline.objective else None)
-    out["note"] = (f"improvement = baseline - best; reported as 0 when |difference| <= "
-                   f"error_bound ({how})")
+    out.update(
+        absolute=json_float(imp),
+        difference=json_float(diff),
+        error_bound=json_float(bound),
+        within_error_bound=bool(within),
+        relative=json_float(imp / baseline.objective) if baseline.objective else None,
+    )
+    out["note"] = (
+        f"improvement = baseline - best; reported as 0 when |difference| <= error_bound ({how})"
+    )
     if not baseline.feasible:
         out["note"] += "; the baseline is infeasible, so any feasible best is an improvement"
     return out
@@ -165,8 +176,10 @@ def _improvement(problem: Problem, baseline: Evaluation, best: Evaluation | None
 
 def _best_scenario(problem: Problem, best: Evaluation) -> Scenario:
     sc = problem.scenario if best.index == 0 else problem.apply(best.x)
-    note = (f"Optimised ({problem.objective}, {len(problem.variables)} variable(s)) by "
-            f"shapemotion optimize.")
+    note = (
+        f"Optimised ({problem.objective}, {len(problem.variables)} variable(s)) by "
+        f"shapemotion optimize."
+    )
     desc = f"{sc.description} {note}".strip() if sc.description else note
     return replace(sc, description=" ".join(desc.split()), source=None)
 
@@ -174,12 +187,19 @@ def _best_scenario(problem: Problem, best: Evaluation) -> Scenario:
 def _markdown(rep: dict) -> str:
     b, best = rep["baseline"], rep["best"]
     lines = [f"# Optimisation of `{rep['scenario']}`, mover `{rep['mover']}`", ""]
-    lines += [f"Objective **{rep['objective']}**, clearance margin {fmt_number(rep['clearance'])}, "
-              f"{rep['evaluations']} of {rep['budget']} evaluations, seed {rep['seed']}"
-              + (" (**interrupted**)" if rep["interrupted"] else "") + ".", ""]
+    lines += [
+        f"Objective **{rep['objective']}**, clearance margin {fmt_number(rep['clearance'])}, "
+        f"{rep['evaluations']} of {rep['budget']} evaluations, seed {rep['seed']}"
+        + (" (**interrupted**)" if rep["interrupted"] else "")
+        + ".",
+        "",
+    ]
     if best is None:
-        lines += ["**No feasible candidate was found**: every evaluation collided, missed "
-                  "the clearance margin or had a vanishing denominator.", ""]
+        lines += [
+            "**No feasible candidate was found**: every evaluation collided, missed "
+            "the clearance margin or had a vanishing denominator.",
+            "",
+        ]
     lines += ["| | baseline | best |", "|---|---|---|"]
 
     def row(label, key, sub=None):
@@ -188,6 +208,7 @@ def _markdown(rep: dict) -> str:
                 return None
             v = d["metrics"].get(key) if key in d["metrics"] else d.get(key)
             return v.get(sub) if isinstance(v, dict) and sub else v
+
         lines.append(f"| {label} | {fmt_number(get(b))} | {fmt_number(get(best))} |")
 
     row(rep["objective"] + " (objective)", "objective")
@@ -195,8 +216,10 @@ def _markdown(rep: dict) -> str:
     for name in rep["variables"]:
         nm = name["name"]
         unit = " (°)" if name["unit"] == "deg" else ""
-        lines.append(f"| {nm}{unit} | {fmt_number(b['values'][nm])} | "
-                     f"{fmt_number(best['values'][nm] if best else None)} |")
+        lines.append(
+            f"| {nm}{unit} | {fmt_number(b['values'][nm])} | "
+            f"{fmt_number(best['values'][nm] if best else None)} |"
+        )
     row("swept area", "swept_area")
     row("swept area error bound", "swept_area_error_bound")
     row("swept overlap area", "swept_overlap_area")
@@ -205,19 +228,29 @@ def _markdown(rep: dict) -> str:
     row("min clearance", "clearance", "min")
     row("collided", "collided")
     imp = rep["improvement"]
-    lines += ["", f"Improvement: {fmt_number(imp['absolute'])} "
-                  f"(relative {fmt_number(imp['relative'])}); "
-                  f"raw difference {fmt_number(imp['difference'])}, "
-                  f"error bound {fmt_number(imp['error_bound'])}.", ""]
+    lines += [
+        "",
+        f"Improvement: {fmt_number(imp['absolute'])} "
+        f"(relative {fmt_number(imp['relative'])}); "
+        f"raw difference {fmt_number(imp['difference'])}, "
+        f"error bound {fmt_number(imp['error_bound'])}.",
+        "",
+    ]
     if imp["note"]:
         lines += [f"_{imp['note']}_", ""]
     for b_ in rep["best_on_bounds"]:
-        lines += [f"**On a bound**: the best {b_['name']} = {fmt_number(b_['value'])} sits on "
-                  f"the {_SIDE[b_['bound']]} bound of its range; "
-                  "the bound may be what limits the result (widen it to see).", ""]
+        lines += [
+            f"**On a bound**: the best {b_['name']} = {fmt_number(b_['value'])} sits on "
+            f"the {_SIDE[b_['bound']]} bound of its range; "
+            "the bound may be what limits the result (widen it to see).",
+            "",
+        ]
     infeasible = sum(1 for h in rep["history"] if not h["feasible"])
-    lines += [f"History: {len(rep['history'])} evaluations, {infeasible} infeasible; see "
-              "`optimize.json` and `optimize.png`.", ""]
+    lines += [
+        f"History: {len(rep['history'])} evaluations, {infeasible} infeasible; see "
+        "`optimize.json` and `optimize.png`.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -227,8 +260,9 @@ def _run_search(problem: Problem, workers, dask, progress):
     try:
         with mapper(workers, dask) as m:
             # After the mapper: a fork pool has forked before tqdm starts its thread.
-            bar = executors.progress_bar(problem.budget, progress, desc="optimize",
-                                         unit="eval", leave=False)
+            bar = executors.progress_bar(
+                problem.budget, progress, desc="optimize", unit="eval", leave=False
+            )
             rec = Recorder(problem, m, bar)
             rec.baseline()
             if rec.left > 0:
@@ -267,8 +301,13 @@ def _report(scenario, problem, rec, stopped, runs, files) -> dict:
         "interrupted": stopped is not None,
         "evaluations": len(history),
         "variables": [
-            {"name": v.name, "lo": _short(v.display(v.lo)), "hi": _short(v.display(v.hi)),
-             "scale": "log" if v.log else "linear", "unit": "deg" if v.kind == "theta" else None}
+            {
+                "name": v.name,
+                "lo": _short(v.display(v.lo)),
+                "hi": _short(v.display(v.hi)),
+                "scale": "log" if v.log else "linear",
+                "unit": "deg" if v.kind == "theta" else None,
+            }
             for v in problem.variables
         ],
         "baseline": entry(baseline, base_run),
@@ -281,8 +320,16 @@ def _report(scenario, problem, rec, stopped, runs, files) -> dict:
     }
 
 
-def optimize(scenario: Scenario, *, out, problem: Problem | None = None, workers: int = 1,
-             dask=None, progress: bool | None = None, gif: bool = False) -> OptimizeResult:
+def optimize(
+    scenario: Scenario,
+    *,
+    out,
+    problem: Problem | None = None,
+    workers: int = 1,
+    dask=None,
+    progress: bool | None = None,
+    gif: bool = False,
+) -> OptimizeResult:
     """Search for the best feasible motion and write the outputs.
 
     Parameters
@@ -356,17 +403,29 @@ def _finish(scenario, problem, rec, stopped, out: Path, gif: bool) -> OptimizeRe
     if gif_bytes is not None:
         files.append("best.gif")
     rep = _report(scenario, problem, rec, stopped, (base_run, best_run), files)
-    outputs = {out / "optimize.json": to_json(rep), out / "optimize.md": _markdown(rep),
-               out / "optimize.png": _optimize_png(problem, base_run, best_run, history)}
+    outputs = {
+        out / "optimize.json": to_json(rep),
+        out / "optimize.md": _markdown(rep),
+        out / "optimize.png": _optimize_png(problem, base_run, best_run, history),
+    }
     if best_sc is not None:
         outputs = {out / "best.toml": scenario_to_toml(best_sc), **outputs}
     if gif_bytes is not None:
         outputs[out / "best.gif"] = gif_bytes
     written = write_outputs(outputs)
-    return OptimizeResult(problem=problem, baseline=baseline, best=best, history=history,
-                          interrupted=stopped is not None, report=rep, baseline_run=base_run,
-                          best_run=best_run, best_scenario=best_sc, outputs=tuple(written),
-                          signal=stopped)
+    return OptimizeResult(
+        problem=problem,
+        baseline=baseline,
+        best=best,
+        history=history,
+        interrupted=stopped is not None,
+        report=rep,
+        baseline_run=base_run,
+        best_run=best_run,
+        best_scenario=best_sc,
+        outputs=tuple(written),
+        signal=stopped,
+    )
 
 
 def summary_line(result: OptimizeResult) -> str:
@@ -388,21 +447,27 @@ def summary_line(result: OptimizeResult) -> str:
     else:
         imp = rep["improvement"]
         rel = imp["relative"]
-        gain = "no improvement beyond the error bound" if imp["within_error_bound"] else (
-            f"improvement {imp['absolute']:.6g}" + (f" ({100 * rel:.3g}%)" if rel else ""))
+        gain = (
+            "no improvement beyond the error bound"
+            if imp["within_error_bound"]
+            else (f"improvement {imp['absolute']:.6g}" + (f" ({100 * rel:.3g}%)" if rel else ""))
+        )
         clr = rep["clearance_at_best"]
-        body = (f"best {result.best.objective:.6g} at evaluation {result.best.index}, {gain}, "
-                f"min clearance {'—' if clr is None else f'{clr:.4g}'}")
+        body = (
+            f"best {result.best.objective:.6g} at evaluation {result.best.index}, {gain}, "
+            f"min clearance {'—' if clr is None else f'{clr:.4g}'}"
+        )
     bounds = rep.get("best_on_bounds") or []
     if bounds:
-        said = ", ".join(f"{b['name']} = {b['value']:.6g} ({_SIDE[b['bound']]})"
-                         for b in bounds)
+        said = ", ".join(f"{b['name']} = {b['value']:.6g} ({_SIDE[b['bound']]})" for b in bounds)
         body += f"; on a bound (it may limit the result): {said}"
     note = " [interrupted]" if result.interrupted else ""
     files = ", ".join(p.name for p in result.outputs)
     out = result.outputs[0].parent if result.outputs else ""
-    return (f"{head}; {body}; {rep['evaluations']}/{rep['budget']} evaluations{note}; "
-            f"wrote {files} in {out}")
+    return (
+        f"{head}; {body}; {rep['evaluations']}/{rep['budget']} evaluations{note}; "
+        f"wrote {files} in {out}"
+    )
 
 
 # --------------------------------------------------------------- the figures (render's calls)
@@ -411,11 +476,17 @@ def summary_line(result: OptimizeResult) -> str:
 def _optimize_png(problem: Problem, base_run, best_run, history) -> bytes:
     from shapemotion.render import EvaluationSeries, optimize_png
 
-    series = EvaluationSeries([h.index for h in history], [h.objective for h in history],
-                              [h.feasible for h in history])
-    return optimize_png(baseline=base_run, best=best_run, mover=problem.mover,
-                        history=series, objective=problem.objective,
-                        clearance=problem.clearance)
+    series = EvaluationSeries(
+        [h.index for h in history], [h.objective for h in history], [h.feasible for h in history]
+    )
+    return optimize_png(
+        baseline=base_run,
+        best=best_run,
+        mover=problem.mover,
+        history=series,
+        objective=problem.objective,
+        clearance=problem.clearance,
+    )
 
 
 def _render_gif(run) -> bytes | None:

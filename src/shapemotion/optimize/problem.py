@@ -109,13 +109,16 @@ class Problem:
 
     def to_search(self, x) -> np.ndarray:
         """Natural values -> search space, clipped into the bounds."""
-        u = [v.to_search(min(max(float(xi), v.lo), v.hi)) for v, xi in
-             zip(self.variables, x, strict=True)]
+        u = [
+            v.to_search(min(max(float(xi), v.lo), v.hi))
+            for v, xi in zip(self.variables, x, strict=True)
+        ]
         return np.asarray(u, dtype=np.float64)
 
     def from_search(self, u) -> np.ndarray:
-        return np.asarray([v.from_search(ui) for v, ui in zip(self.variables, u, strict=True)],
-                          dtype=np.float64)
+        return np.asarray(
+            [v.from_search(ui) for v, ui in zip(self.variables, u, strict=True)], dtype=np.float64
+        )
 
     def apply(self, x) -> Scenario:
         """The base scenario with the values ``x`` (natural units) written in."""
@@ -134,8 +137,12 @@ class Problem:
                 e = xi
             else:
                 poses[v.index][_COMPONENT[v.kind]] = xi
-        new = replace(m, weights=tuple(float(w) for w in weights), e=e,
-                      poses=tuple(tuple(float(c) for c in p) for p in poses))
+        new = replace(
+            m,
+            weights=tuple(float(w) for w in weights),
+            e=e,
+            poses=tuple(tuple(float(c) for c in p) for p in poses),
+        )
         movers = tuple(new if mm.name == self.mover else mm for mm in sc.movers)
         return replace(sc, movers=movers)
 
@@ -208,14 +215,14 @@ def parse_vary(items, option: str = "vary") -> Optimize:
         if (key in found and found[key] is not None) or key in _pose_keys(poses):
             raise InputError(f"{option}: {key!r} is given twice (last: {raw!r})")
         if key == "weights":
-            found["weights"] = _weights_range(value, option, raw) if eq else \
-                DEFAULTS["weight_range"]
+            found["weights"] = (
+                _weights_range(value, option, raw) if eq else DEFAULTS["weight_range"]
+            )
         elif key == "e":
             found["e"] = _e_range(value if eq else None, option, raw)
         elif m := _POSE_KEY.fullmatch(key):
             if not eq:
-                raise InputError(f"{option}: {key} needs a range, e.g. {key}=LO:HI, "
-                                 f"got {raw!r}")
+                raise InputError(f"{option}: {key} needs a range, e.g. {key}=LO:HI, got {raw!r}")
             lo, hi = _parse_range(value, option, raw)
             if m.group(2) == "theta":
                 lo, hi = math.radians(lo), math.radians(hi)
@@ -227,8 +234,9 @@ def parse_vary(items, option: str = "vary") -> Optimize:
             )
     if found["weights"] is None and found["e"] is None and not poses:
         raise InputError(f"{option}: nothing to vary")
-    vps = tuple(VaryPose(i, c.get("x"), c.get("y"), c.get("theta"))
-                for i, c in sorted(poses.items()))
+    vps = tuple(
+        VaryPose(i, c.get("x"), c.get("y"), c.get("theta")) for i, c in sorted(poses.items())
+    )
     return Optimize(weights=found["weights"], e=found["e"], poses=vps)
 
 
@@ -247,12 +255,10 @@ def _weights_range(value: str, option: str, raw: str) -> tuple[float, float]:
 
 def _e_range(value: str | None, option: str, raw: str) -> tuple[float, float]:
     if value is None:
-        raise InputError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, "
-                         f"got {raw!r}")
+        raise InputError(f"{option}: e needs a range inside (0, 1], e.g. e=0.05:1, got {raw!r}")
     e = _parse_range(value, option, raw)
     if not (e[0] > 0 and e[1] <= 1):
-        raise InputError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), "
-                         f"got {raw!r}")
+        raise InputError(f"{option}: e must lie in (0, 1] (e > 1 swaps the axes), got {raw!r}")
     return e
 
 
@@ -287,8 +293,10 @@ def _merge(base: Optimize, vary, objective, clearance, budget, seed) -> Optimize
         settings = replace(settings, weights=v.weights, e=v.e, poses=v.poses)
     if objective is not None:
         if objective not in OBJECTIVES:
-            raise InputError(f"objective: unknown objective {objective!r}; must be one of "
-                             f"{', '.join(OBJECTIVES)}")
+            raise InputError(
+                f"objective: unknown objective {objective!r}; must be one of "
+                f"{', '.join(OBJECTIVES)}"
+            )
         settings = replace(settings, objective=objective)
     if clearance is not None:
         c = _number(clearance, "clearance")
@@ -313,8 +321,9 @@ def _mover_name(scenario: Scenario, settings: Optimize, mover) -> str:
     name = settings.mover if mover is None else mover
     if name is None:
         if len(names) > 1:
-            raise InputError(f"mover: required: the scenario has several movers "
-                             f"({', '.join(names)})")
+            raise InputError(
+                f"mover: required: the scenario has several movers ({', '.join(names)})"
+            )
         return names[0]
     if name not in names:
         raise InputError(f"mover: no mover named {name!r} (movers: {', '.join(names)})")
@@ -326,8 +335,10 @@ def _pose_variables(settings: Optimize, name: str, n: int) -> list[Variable]:
     seen = set()
     for vp in settings.poses:
         if not 0 <= vp.index < n:
-            raise InputError(f"vary: poses[{vp.index}]: no such control pose; mover "
-                             f"{name!r} has poses 0..{n - 1}")
+            raise InputError(
+                f"vary: poses[{vp.index}]: no such control pose; mover "
+                f"{name!r} has poses 0..{n - 1}"
+            )
         if vp.index in seen:
             raise InputError(f"vary: poses[{vp.index}] is given twice")
         seen.add(vp.index)
@@ -337,27 +348,30 @@ def _pose_variables(settings: Optimize, name: str, n: int) -> list[Variable]:
                 continue
             lo, hi = r
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise InputError(f"vary: poses[{vp.index}].{comp}: need finite lo < hi, "
-                                 f"got {lo!r}:{hi!r}")
-            out.append(Variable(f"poses[{vp.index}].{comp}", comp, vp.index,
-                                float(lo), float(hi)))
+                raise InputError(
+                    f"vary: poses[{vp.index}].{comp}: need finite lo < hi, got {lo!r}:{hi!r}"
+                )
+            out.append(Variable(f"poses[{vp.index}].{comp}", comp, vp.index, float(lo), float(hi)))
     return out
 
 
-def _variables(settings: Optimize, name: str, n: int, motion: str = "bezier"
-               ) -> tuple[Variable, ...]:
+def _variables(
+    settings: Optimize, name: str, n: int, motion: str = "bezier"
+) -> tuple[Variable, ...]:
     variables: list[Variable] = []
     if settings.weights is not None and motion == "through":
-        raise InputError(f'vary: weights: mover {name!r} has motion "through", which has no '
-                         f"weights (its poses are keyframes); vary e or poses[i]")
+        raise InputError(
+            f'vary: weights: mover {name!r} has motion "through", which has no '
+            f"weights (its poses are keyframes); vary e or poses[i]"
+        )
     if settings.weights is not None:
         lo, hi = settings.weights
         if not (0 < lo < hi and math.isfinite(hi)):
-            raise InputError(f"vary: weights range must satisfy 0 < lo < hi, "
-                             f"got {lo!r}:{hi!r}")
+            raise InputError(f"vary: weights range must satisfy 0 < lo < hi, got {lo!r}:{hi!r}")
         check_weight_range(lo, hi)
-        variables += [Variable(f"weights[{i}]", "weight", i, float(lo), float(hi))
-                      for i in range(1, n)]
+        variables += [
+            Variable(f"weights[{i}]", "weight", i, float(lo), float(hi)) for i in range(1, n)
+        ]
     if settings.e is not None:
         lo, hi = settings.e
         if not (0 < lo < hi <= 1):
@@ -365,14 +379,25 @@ def _variables(settings: Optimize, name: str, n: int, motion: str = "bezier"
         variables.append(Variable("e", "e", -1, float(lo), float(hi)))
     variables += _pose_variables(settings, name, n)
     if not variables:
-        what = ("the mover has a single weight to vary and it is held at 1"
-                if settings.weights is not None else "give weights, e or poses[i]")
+        what = (
+            "the mover has a single weight to vary and it is held at 1"
+            if settings.weights is not None
+            else "give weights, e or poses[i]"
+        )
         raise InputError(f"vary: nothing to vary: {what}")
     return tuple(variables)
 
 
-def problem_from(scenario: Scenario, *, vary=None, objective=None, clearance=None,
-                 budget=None, seed=None, mover=None) -> Problem:
+def problem_from(
+    scenario: Scenario,
+    *,
+    vary=None,
+    objective=None,
+    clearance=None,
+    budget=None,
+    seed=None,
+    mover=None,
+) -> Problem:
     """Merge a scenario's ``[optimize]`` table with command-line values into a problem.
 
     Every keyword is optional and may be a string as given on a command line.
@@ -395,8 +420,10 @@ def problem_from(scenario: Scenario, *, vary=None, objective=None, clearance=Non
     base = scenario.optimize
     if base is None:
         if not vary:
-            raise InputError("vary: nothing to vary: the scenario has no [optimize] table; "
-                             "give --vary (e.g. --vary weights)")
+            raise InputError(
+                "vary: nothing to vary: the scenario has no [optimize] table; "
+                "give --vary (e.g. --vary weights)"
+            )
         base = Optimize()
     settings = _merge(base, vary, objective, clearance, budget, seed)
     name = _mover_name(scenario, settings, mover)
@@ -404,7 +431,12 @@ def problem_from(scenario: Scenario, *, vary=None, objective=None, clearance=Non
         settings = replace(settings, mover=mover)
     target = scenario.mover(name)
     variables = _variables(settings, name, len(target.poses), target.motion)
-    return Problem(scenario=replace(scenario, optimize=settings), mover=name,
-                   variables=variables, objective=settings.objective,
-                   clearance=float(settings.clearance), budget=int(settings.budget),
-                   seed=int(settings.seed))
+    return Problem(
+        scenario=replace(scenario, optimize=settings),
+        mover=name,
+        variables=variables,
+        objective=settings.objective,
+        clearance=float(settings.clearance),
+        budget=int(settings.budget),
+        seed=int(settings.seed),
+    )

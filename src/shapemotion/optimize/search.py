@@ -21,8 +21,16 @@ from shapemotion.errors import DenominatorError
 from shapemotion.model import DEFAULTS
 from shapemotion.optimize.problem import Problem
 
-__all__ = ["SWEPT_OBJECTIVES", "BudgetSpent", "Evaluation", "Outcome", "Recorder", "evaluate",
-           "mapper", "search"]
+__all__ = [
+    "SWEPT_OBJECTIVES",
+    "BudgetSpent",
+    "Evaluation",
+    "Outcome",
+    "Recorder",
+    "evaluate",
+    "mapper",
+    "search",
+]
 
 #: Objectives that need the swept region (the slowest measure).
 SWEPT_OBJECTIVES = ("swept_area", "swept_overlap_area")
@@ -91,8 +99,14 @@ def _outcome_of_run(result, mover: str, objective: str, margin: float) -> Outcom
     feasible = violation == 0.0 and not collided and value is not None
     if not feasible and violation == 0.0:
         violation = 1e-12  # a touch with no depth, or a measure that is not finite
-    return Outcome(objective=value, feasible=feasible, clearance=clr, collided=collided,
-                   violation=float(violation), error=None)
+    return Outcome(
+        objective=value,
+        feasible=feasible,
+        clearance=clr,
+        collided=collided,
+        violation=float(violation),
+        error=None,
+    )
 
 
 def evaluate(problem: Problem, x=None) -> Outcome:
@@ -113,12 +127,18 @@ def evaluate(problem: Problem, x=None) -> Outcome:
         with np.errstate(all="ignore"):
             q = prep.motion.poses_at(s)
         if not np.all(np.isfinite(q)):
-            return Outcome(None, False, None, None, 0.0,
-                           "the motion is not finite everywhere", denominator=True)
+            return Outcome(
+                None,
+                False,
+                None,
+                None,
+                0.0,
+                "the motion is not finite everywhere",
+                denominator=True,
+            )
         result = run_scenario(sc, measures=problem.objective in SWEPT_OBJECTIVES)
     except DenominatorError as exc:
-        return Outcome(None, False, None, None, 0.0, exc.message,
-                       denominator=True)
+        return Outcome(None, False, None, None, 0.0, exc.message, denominator=True)
     except Exception as exc:  # an optimiser must not lose its history to one bad candidate
         if x is None:
             raise
@@ -176,9 +196,16 @@ class Recorder:
         return self.penalty + float(o.violation)
 
     def record(self, x, o: Outcome) -> Evaluation:
-        ev = Evaluation(index=len(self.history), x=tuple(float(v) for v in x),
-                        objective=o.objective, feasible=o.feasible, clearance=o.clearance,
-                        collided=o.collided, error=o.error, penalised=self._penalised(o))
+        ev = Evaluation(
+            index=len(self.history),
+            x=tuple(float(v) for v in x),
+            objective=o.objective,
+            feasible=o.feasible,
+            clearance=o.clearance,
+            collided=o.collided,
+            error=o.error,
+            penalised=self._penalised(o),
+        )
         self.history.append(ev)
         self.seen.setdefault(self._key(ev.x), ev.penalised)
         if ev.feasible and (self.best is None or ev.objective < self.best.objective):
@@ -209,7 +236,7 @@ class Recorder:
                 new[k] = x
         todo = list(new.values())
         stop = len(todo) > self.left
-        todo = todo[:max(self.left, 0)]
+        todo = todo[: max(self.left, 0)]
         if todo and executors.is_serial(self.mapper):
             for x in todo:  # one by one, so Ctrl-C keeps every finished evaluation
                 self.record(x, self.evaluator(x))
@@ -269,8 +296,16 @@ def search(rec: Recorder, problem: Problem) -> None:
         init = qmc.scale(unit, [b[0] for b in bounds], [b[1] for b in bounds])
         init[0] = problem.to_search(rec.history[0].x)  # the baseline (clipped): already known
         differential_evolution(
-            lambda u: rec.scalar(u), bounds, maxiter=generations, init=init, tol=0.0,
-            atol=0.0, polish=False, updating="deferred", workers=rec.de_map, rng=rng,
+            lambda u: rec.scalar(u),
+            bounds,
+            maxiter=generations,
+            init=init,
+            tol=0.0,
+            atol=0.0,
+            polish=False,
+            updating="deferred",
+            workers=rec.de_map,
+            rng=rng,
         )
     if rec.left <= 0:
         return
@@ -284,8 +319,15 @@ def search(rec: Recorder, problem: Problem) -> None:
         u[i] = u0[i] + step if u0[i] + step <= bounds[i][1] else u0[i] - step
         simplex.append(u)
     scale = max(1.0, abs(start.objective)) if start.objective is not None else 1.0
-    minimize(rec.scalar, u0, method="Nelder-Mead", bounds=bounds,
-             options={"maxfev": 4 * rec.left + n + 1, "initial_simplex": np.array(simplex),
-                      "xatol": 1e-6 * float(width.max()), "fatol": 1e-9 * scale})
-
-
+    minimize(
+        rec.scalar,
+        u0,
+        method="Nelder-Mead",
+        bounds=bounds,
+        options={
+            "maxfev": 4 * rec.left + n + 1,
+            "initial_simplex": np.array(simplex),
+            "xatol": 1e-6 * float(width.max()),
+            "fatol": 1e-9 * scale,
+        },
+    )

@@ -65,12 +65,19 @@ class MotionTrace:
         object.__setattr__(self, "xy", xy)
 
 
-_GROUP_COLOURS = tuple(OI[k] for k in ("blue", "orange", "green", "purple", "sky", "vermillion",
-                                       "yellow", "dark"))
+_GROUP_COLOURS = tuple(
+    OI[k] for k in ("blue", "orange", "green", "purple", "sky", "vermillion", "yellow", "dark")
+)
 
 
-def compare_png(points: Sequence[StudyPoint], traces: Sequence[MotionTrace], scenario, *,
-                size=(1500, 520), dpi: float = 100) -> bytes:
+def compare_png(
+    points: Sequence[StudyPoint],
+    traces: Sequence[MotionTrace],
+    scenario,
+    *,
+    size=(1500, 520),
+    dpi: float = 100,
+) -> bytes:
     """Three panels comparing the motions of a study.
 
     (a) every centroid path over the obstacles, coloured by e (cividis),
@@ -133,15 +140,25 @@ def _panel_paths(ax, traces, points, scenario) -> None:
     # cividis without its palest yellows, which vanish on white.
     cmap = ListedColormap(colormaps["cividis"](np.linspace(0.0, 0.82, 256)), "cividis_dark")
     F.draw_obstacles(ax, [(o.name, *shape_geometry(o.shape)) for o in scenario.obstacles])
-    handles = [Line2D([], [], color="0.3", ls="-", label="clear"),
-               Line2D([], [], color="0.3", ls=(0, (4, 2)), label="collided")]
+    handles = [
+        Line2D([], [], color="0.3", ls="-", label="clear"),
+        Line2D([], [], color="0.3", ls=(0, (4, 2)), label="collided"),
+    ]
     if _draw_other_movers(ax, scenario, {t.mover for t in traces} | {p.mover for p in points}):
-        handles.append(Line2D([], [], color=OI["dark"], ls=":", lw=1.2,
-                              label="other movers (path, start and end)"))
+        handles.append(
+            Line2D(
+                [], [], color=OI["dark"], ls=":", lw=1.2, label="other movers (path, start and end)"
+            )
+        )
     for t in sorted(traces, key=lambda t: t.e):
         if t.xy.size:
-            ax.plot(t.xy[:, 0], t.xy[:, 1], color=cmap(norm(t.e)), lw=1.4,
-                    ls=(0, (4, 2)) if t.collided else "-")
+            ax.plot(
+                t.xy[:, 0],
+                t.xy[:, 1],
+                color=cmap(norm(t.e)),
+                lw=1.4,
+                ls=(0, (4, 2)) if t.collided else "-",
+            )
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     F.style_axes(ax)
@@ -163,8 +180,16 @@ def _draw_other_movers(ax, scenario, varied: set) -> bool:
         path = pm.motion.poses_at(np.linspace(0.0, 1.0, 201))
         ax.plot(path[:, 0], path[:, 1], color=OI["dark"], ls=":", lw=1.2, zorder=3)
         ends = place(pm.body.outline, path[[0, -1]])
-        ax.add_collection(PolyCollection(ends, facecolors=OI["grey"], edgecolors=OI["dark"],
-                                         alpha=0.5, linewidths=0.8, zorder=3))
+        ax.add_collection(
+            PolyCollection(
+                ends,
+                facecolors=OI["grey"],
+                edgecolors=OI["dark"],
+                alpha=0.5,
+                linewidths=0.8,
+                zorder=3,
+            )
+        )
     return bool(others)
 
 
@@ -189,8 +214,10 @@ def _panel_lines(ax_b, ax_c, points) -> None:
         col = _GROUP_COLOURS[g % len(_GROUP_COLOURS)]
         e = np.array([p.e for p in grp])
         bad = np.array([bool(p.collided) for p in grp])
-        for ax, values in ((ax_b, [p.swept_area for p in grp]),
-                           (ax_c, [p.min_clearance for p in grp])):
+        for ax, values in (
+            (ax_b, [p.swept_area for p in grp]),
+            (ax_c, [p.min_clearance for p in grp]),
+        ):
             y = np.array([np.nan if v is None else float(v) for v in values])
             if np.all(np.isnan(y)):
                 continue
@@ -198,9 +225,10 @@ def _panel_lines(ax_b, ax_c, points) -> None:
             if bad.any():
                 ax.plot(e[bad], y[bad], "x", color="black", ms=8, mew=1.8, zorder=5)
     ax_c.axhline(0.0, color="black", lw=0.9)
-    for ax, title, ylabel in ((ax_b, "(b) swept area against e (× collided)", "swept area"),
-                              (ax_c, "(c) minimum clearance against e (× collided)",
-                               "minimum clearance")):
+    for ax, title, ylabel in (
+        (ax_b, "(b) swept area against e (× collided)", "swept area"),
+        (ax_c, "(c) minimum clearance against e (× collided)", "minimum clearance"),
+    ):
         F.style_axes(ax, "e", ylabel)
         F.title(ax, title, width_frac=0.3)
         n = len(ax.get_legend_handles_labels()[0])

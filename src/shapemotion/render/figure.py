@@ -30,8 +30,9 @@ def new_figure(size, dpi):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi, facecolor="white",
-                 layout="constrained")
+    fig = Figure(
+        figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi, facecolor="white", layout="constrained"
+    )
     FigureCanvasAgg(fig)
     fig.get_layout_engine().set(w_pad=4 / 72, h_pad=4 / 72)
     return fig
@@ -116,9 +117,16 @@ def legend_below(ax, *, ncols: int = 1, fontsize: float | None = None, handles=N
     drop = ax.get_window_extent(renderer).y0 - ax.get_tightbbox(renderer).y0
     tr = offset_copy(ax.transAxes, fig=fig, y=-(drop * 72.0 / fig.dpi + 3.0), units="points")
     kw = {} if handles is None else {"handles": handles}
-    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=tr,
-                     ncols=ncols, fontsize=(fontsize or LEGEND_PT) * text_scale(fig),
-                     markerscale=text_scale(fig), framealpha=0.9, **kw)
+    return ax.legend(
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=tr,
+        ncols=ncols,
+        fontsize=(fontsize or LEGEND_PT) * text_scale(fig),
+        markerscale=text_scale(fig),
+        framealpha=0.9,
+        **kw,
+    )
 
 
 def legend_outside(fig, handles, *, where: str = "lower center", ncols: int = 1):
@@ -129,8 +137,14 @@ def legend_outside(fig, handles, *, where: str = "lower center", ncols: int = 1)
     the axes would make the layout narrow the axes to centre it.
     """
     scale = text_scale(fig)
-    return fig.legend(handles=handles, loc=f"outside {where}", ncols=ncols,
-                      fontsize=LEGEND_PT * scale, markerscale=scale, framealpha=0.9)
+    return fig.legend(
+        handles=handles,
+        loc=f"outside {where}",
+        ncols=ncols,
+        fontsize=LEGEND_PT * scale,
+        markerscale=scale,
+        framealpha=0.9,
+    )
 
 
 def legends(fig) -> list:
@@ -187,18 +201,35 @@ def draw_obstacles(ax, obstacles, hit=frozenset(), zorder: float = 2) -> None:
         face = [OI["vermillion"] if h else OI["grey"] for _, h in polys]
         edge = [OI["vermillion"] if h else OI["dark"] for _, h in polys]
         width = [2.0 if h else 0.8 for _, h in polys]
-        ax.add_collection(PolyCollection([g for g, _ in polys], facecolors=face,
-                                         edgecolors=edge, linewidths=width, zorder=zorder),
-                          autolim=True)
+        ax.add_collection(
+            PolyCollection(
+                [g for g, _ in polys],
+                facecolors=face,
+                edgecolors=edge,
+                linewidths=width,
+                zorder=zorder,
+            ),
+            autolim=True,
+        )
     if lines:
-        ax.add_collection(LineCollection(
-            [g for g, _ in lines], colors=[OI["vermillion"] if h else OI["grey"] for _, h in lines],
-            linewidths=2.5, zorder=zorder), autolim=True)
+        ax.add_collection(
+            LineCollection(
+                [g for g, _ in lines],
+                colors=[OI["vermillion"] if h else OI["grey"] for _, h in lines],
+                linewidths=2.5,
+                zorder=zorder,
+            ),
+            autolim=True,
+        )
 
 
 def _overflow(bb, canvas, pad: float) -> bool:
-    return (bb.x0 < canvas.x0 + pad or bb.x1 > canvas.x1 - pad or bb.y0 < canvas.y0 + pad
-            or bb.y1 > canvas.y1 - pad)
+    return (
+        bb.x0 < canvas.x0 + pad
+        or bb.x1 > canvas.x1 - pad
+        or bb.y0 < canvas.y0 + pad
+        or bb.y1 > canvas.y1 - pad
+    )
 
 
 def _fit_title(fig, t, renderer, pad: float) -> bool:
@@ -274,18 +305,24 @@ def _drop_legends_if_crowded(fig) -> None:
     renderer = fig.canvas.get_renderer()
     plots = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     found = legends(fig)
-    crowded = any(ax.get_position().width < MIN_AXES_SHARE / len(plots)
-                  or ax.get_position().height < MIN_AXES_SHARE for ax in plots)
-    if found and (crowded or any(_overflow(leg.get_window_extent(renderer), canvas, 0.0)
-                                 for leg in found)):
+    crowded = any(
+        ax.get_position().width < MIN_AXES_SHARE / len(plots)
+        or ax.get_position().height < MIN_AXES_SHARE
+        for ax in plots
+    )
+    if found and (
+        crowded or any(_overflow(leg.get_window_extent(renderer), canvas, 0.0) for leg in found)
+    ):
         for leg in found:
             leg.remove()
         fig.legends.clear()
         layout(fig)
     # matplotlib keeps these Text artists private (get_suptitle gives only the string).
     titles = [ax.title for ax in fig.axes] + [fig._suptitle, fig._supxlabel]
-    if any(t is not None and t.get_text() and _overflow(t.get_window_extent(renderer), canvas, 0.0)
-           for t in titles):
+    if any(
+        t is not None and t.get_text() and _overflow(t.get_window_extent(renderer), canvas, 0.0)
+        for t in titles
+    ):
         for t in titles:
             if t is not None:
                 t.set_text("")

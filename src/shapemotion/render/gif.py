@@ -30,8 +30,9 @@ GIF_CHUNK = 64  # frames encoded at a time
 HIT_MIN_PX = 3
 
 
-def render_gif(result, *, frames: int = 120, fps: float = 30, size=(600, 600), dpi: float = 100,
-               progress=None) -> bytes:
+def render_gif(
+    result, *, frames: int = 120, fps: float = 30, size=(600, 600), dpi: float = 100, progress=None
+) -> bytes:
     """Animate a run as a GIF.
 
     Each frame shows the obstacles (vermillion, at least :data:`HIT_MIN_PX`
@@ -109,8 +110,9 @@ class Animation:
         self.font = font(font_px(size))
         self.legend_font = font(max(10, round(0.85 * font_px(size))))
         self.legend = gif_legend.layout(gif_legend.items(scene), self.legend_font, w, 0.2 * h)
-        self.raster = Raster(scene.bounds(), size, dpi, scene.name,
-                             self.legend.height if self.legend else 0.0)
+        self.raster = Raster(
+            scene.bounds(), size, dpi, scene.name, self.legend.height if self.legend else 0.0
+        )
         self.line_w = max(1, round(min(w, h) / 300))
         self.dot_r = max(2.5, min(w, h) / 120)
         self._static_layers()
@@ -156,17 +158,25 @@ class Animation:
             self.mover_px.append(raster.px(place(m.body.outline, poses)))
             a, b = float(m.body.a), float(m.body.b)
             c, si = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-            ends = np.stack([
-                np.stack([-c, -si, c, si], axis=1) * (a / 2),
-                np.stack([si, -c, -si, c], axis=1) * (b / 2),
-            ], axis=1).reshape(s.size, 2, 2, 2) + poses[:, None, None, :2]
+            ends = (
+                np.stack(
+                    [
+                        np.stack([-c, -si, c, si], axis=1) * (a / 2),
+                        np.stack([si, -c, -si, c], axis=1) * (b / 2),
+                    ],
+                    axis=1,
+                ).reshape(s.size, 2, 2, 2)
+                + poses[:, None, None, :2]
+            )
             self.axes_px.append(raster.px(ends))
             sub = substeps(m, s, raster)
             counts = [x.size for x in sub]
             stamps = raster.px(place(m.body.outline, m.motion.poses_at(np.concatenate(sub))))
             self.trail_px.append(np.split(stamps, np.cumsum(counts)[:-1]))
-        self.props_px = [raster.px(transform_points(prop_transforms(path, s), geom))
-                         for _, geom, path, _ in self.scene.props]
+        self.props_px = [
+            raster.px(transform_points(prop_transforms(path, s), geom))
+            for _, geom, path, _ in self.scene.props
+        ]
 
     def frame(self, k: int) -> np.ndarray:
         """Frame k as palette indices (h, w)."""
@@ -250,13 +260,23 @@ def _encode(anim: Animation, delays_cs: np.ndarray, progress) -> bytes:
             if k % GIF_CHUNK == GIF_CHUNK - 1 or k == frames - 1:
                 n = k % GIF_CHUNK + 1
                 # Pillow takes delays in ms and stores ms // 10: whole centiseconds pass exactly.
-                ms = [10 * int(c) for c in delays_cs[k + 1 - n:k + 1]]
+                ms = [10 * int(c) for c in delays_cs[k + 1 - n : k + 1]]
                 if n == 1:
                     ms = ms[0]  # Pillow takes a list only for several frames
-                parts.append(iio.imwrite(
-                    "<bytes>", chunk[:n], extension=".gif", plugin="pillow", mode="L",
-                    is_batch=True, palette=palette_bytes(), duration=ms, loop=0,
-                    optimize=False))
+                parts.append(
+                    iio.imwrite(
+                        "<bytes>",
+                        chunk[:n],
+                        extension=".gif",
+                        plugin="pillow",
+                        mode="L",
+                        is_batch=True,
+                        palette=palette_bytes(),
+                        duration=ms,
+                        loop=0,
+                        optimize=False,
+                    )
+                )
             bar.update(1)
     finally:
         bar.close()

@@ -40,15 +40,26 @@ class EvaluationSeries:
         obj = np.array([np.nan if v is None else float(v) for v in self.objective])
         ok = np.asarray(self.feasible, dtype=bool).reshape(-1)
         if not idx.size == obj.size == ok.size:
-            raise InputError(f"evaluations: index, objective and feasible must have one length, "
-                             f"got {idx.size}, {obj.size}, {ok.size}")
+            raise InputError(
+                f"evaluations: index, objective and feasible must have one length, "
+                f"got {idx.size}, {obj.size}, {ok.size}"
+            )
         obj[~np.isfinite(obj)] = np.nan
         for name, value in (("index", idx), ("objective", obj), ("feasible", ok)):
             object.__setattr__(self, name, value)
 
 
-def optimize_png(*, baseline, best, mover: str, history: EvaluationSeries, objective: str,
-                 clearance: float, size=(1400, 600), dpi: float = 100) -> bytes:
+def optimize_png(
+    *,
+    baseline,
+    best,
+    mover: str,
+    history: EvaluationSeries,
+    objective: str,
+    clearance: float,
+    size=(1400, 600),
+    dpi: float = 100,
+) -> bytes:
     """Draw ``optimize.png``.
 
     Parameters
@@ -78,12 +89,23 @@ def optimize_png(*, baseline, best, mover: str, history: EvaluationSeries, objec
     ...              history=EvaluationSeries([0], [71.2], [True]),
     ...              objective="swept_area", clearance=0.0)  # doctest: +SKIP
     """
-    return F.to_png(build_figure(baseline=baseline, best=best, mover=mover, history=history,
-                                 objective=objective, clearance=clearance, size=size, dpi=dpi))
+    return F.to_png(
+        build_figure(
+            baseline=baseline,
+            best=best,
+            mover=mover,
+            history=history,
+            objective=objective,
+            clearance=clearance,
+            size=size,
+            dpi=dpi,
+        )
+    )
 
 
-def build_figure(*, baseline, best, mover, history, objective, clearance, size=(1400, 600),
-                 dpi: float = 100):
+def build_figure(
+    *, baseline, best, mover, history, objective, clearance, size=(1400, 600), dpi: float = 100
+):
     """The matplotlib Figure that :func:`optimize_png` saves (for layout checks)."""
     w, h = check_size(size)
     dpi = check_dpi(dpi)
@@ -115,14 +137,39 @@ def _named_mover(run, name):
 
 def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
     if mr.swept is not None:
-        _draw_geom(ax, mr.swept.geometry, facecolor=colour, edgecolor=colour, alpha=0.22,
-                   lw=0.6, zorder=1, label=f"{label} swept region (area {mr.swept.area:.4g})")
+        _draw_geom(
+            ax,
+            mr.swept.geometry,
+            facecolor=colour,
+            edgecolor=colour,
+            alpha=0.22,
+            lw=0.6,
+            zorder=1,
+            label=f"{label} swept region (area {mr.swept.area:.4g})",
+        )
     c = mr.motion.poses_at(np.linspace(0.0, 1.0, 400))
-    ax.plot(c[:, 0], c[:, 1], ls="--" if dashed else "-", color=colour, lw=1.6, zorder=4,
-            label=f"{label} centroid path")
+    ax.plot(
+        c[:, 0],
+        c[:, 1],
+        ls="--" if dashed else "-",
+        color=colour,
+        lw=1.6,
+        zorder=4,
+        label=f"{label} centroid path",
+    )
     ctrl = mr.motion.control
-    ax.plot(ctrl[:, 0], ctrl[:, 1], ls=":", marker="s", ms=4, color=colour, lw=0.8,
-            alpha=0.8, zorder=4, label=f"{label} control poses")
+    ax.plot(
+        ctrl[:, 0],
+        ctrl[:, 1],
+        ls=":",
+        marker="s",
+        ms=4,
+        color=colour,
+        lw=0.8,
+        alpha=0.8,
+        zorder=4,
+        label=f"{label} control poses",
+    )
     for v in place(mr.body.outline, c[[0, -1]]):
         v = np.vstack([v, v[:1]])
         ax.plot(v[:, 0], v[:, 1], color=colour, lw=0.9, zorder=4)
@@ -160,24 +207,44 @@ def _panel_history(bx, history: EvaluationSeries, objective: str, clearance: flo
     no_val = ~ok & ~np.isfinite(val)
     bx.scatter(idx[ok], val[ok], s=14, color=OI["blue"], label="feasible", zorder=3)
     if bad_val.any():
-        bx.scatter(idx[bad_val], val[bad_val], s=22, marker="x", color=OI["purple"],
-                   label="infeasible (collides or inside the margin)", zorder=3)
+        bx.scatter(
+            idx[bad_val],
+            val[bad_val],
+            s=22,
+            marker="x",
+            color=OI["purple"],
+            label="infeasible (collides or inside the margin)",
+            zorder=3,
+        )
     finite = val[np.isfinite(val)]
     if no_val.any():
         top = finite.max() if finite.size else 1.0
         span = (finite.max() - finite.min()) if finite.size > 1 else abs(top) or 1.0
-        bx.scatter(idx[no_val], np.full(no_val.sum(), top + 0.05 * span), s=18, marker="v",
-                   color=OI["dark"], label="not evaluable (vanishing denominator)", zorder=3)
+        bx.scatter(
+            idx[no_val],
+            np.full(no_val.sum(), top + 0.05 * span),
+            s=18,
+            marker="v",
+            color=OI["dark"],
+            label="not evaluable (vanishing denominator)",
+            zorder=3,
+        )
     if ok.any():
         run_best = np.minimum.accumulate(np.where(ok, val, np.inf))
         shown = np.isfinite(run_best)
-        bx.step(idx[shown], run_best[shown], where="post", color=OI["blue"], lw=1.2, alpha=0.7,
-                label="best feasible so far")
+        bx.step(
+            idx[shown],
+            run_best[shown],
+            where="post",
+            color=OI["blue"],
+            lw=1.2,
+            alpha=0.7,
+            label="best feasible so far",
+        )
     if idx.size and np.isfinite(val[0]):
         bx.axhline(val[0], color=OI["vermillion"], ls="--", lw=1.0, label="baseline")
     bx.xaxis.set_major_locator(MaxNLocator(integer=True))
     F.style_axes(bx, "evaluation", objective)
-    F.title(bx, f"(b) {objective} per evaluation (clearance margin {clearance:g})",
-            width_frac=0.42)
+    F.title(bx, f"(b) {objective} per evaluation (clearance margin {clearance:g})", width_frac=0.42)
     if bx.get_legend_handles_labels()[0]:
         F.legend_below(bx, ncols=2)

@@ -56,11 +56,14 @@ def check_fps(fps) -> float:
     value = number(fps, "fps", positive=True)
     hi = LIMITS["fps"]
     if value > hi:
-        raise LimitError(f"fps: at most {hi} (GIF delays are whole centiseconds and "
-                         f"browsers slow down delays under 2 cs), got {fps}")
+        raise LimitError(
+            f"fps: at most {hi} (GIF delays are whole centiseconds and "
+            f"browsers slow down delays under 2 cs), got {fps}"
+        )
     if value < MIN_FPS:
-        raise InputError(f"fps: at least {MIN_FPS} (the longest GIF frame delay is 655 s), "
-                         f"got {fps}")
+        raise InputError(
+            f"fps: at least {MIN_FPS} (the longest GIF frame delay is 655 s), got {fps}"
+        )
     return value
 
 

@@ -42,8 +42,14 @@ IDX = {name: i for i, name in enumerate(PALETTE)}
 
 #: Matplotlib colours (PNG figures): the same Okabe–Ito set.
 OI = {
-    "blue": "#0072B2", "vermillion": "#D55E00", "orange": "#E69F00", "green": "#009E73",
-    "sky": "#56B4E9", "purple": "#CC79A7", "yellow": "#F0E442", "grey": "#999999",
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "orange": "#E69F00",
+    "green": "#009E73",
+    "sky": "#56B4E9",
+    "purple": "#CC79A7",
+    "yellow": "#F0E442",
+    "grey": "#999999",
     "dark": "#4D4D4D",
 }
 MOVER_MPL = (OI["blue"], OI["orange"], OI["purple"], OI["sky"])
@@ -90,6 +96,7 @@ def grey_lut() -> np.ndarray:
     """Map every 8-bit grey value to the palette index of its nearest grey, shape (256,)."""
     levels = np.concatenate([[0], grey_values(), [255]]).astype(np.int16)
     nearest = np.argmin(np.abs(np.arange(256)[:, None] - levels[None, :]), axis=1)
-    index = np.concatenate([[IDX["text"]], len(PALETTE) + np.arange(GREY_LEVELS),
-                            [IDX["background"]]])
+    index = np.concatenate(
+        [[IDX["text"]], len(PALETTE) + np.arange(GREY_LEVELS), [IDX["background"]]]
+    )
     return index[nearest].astype(np.uint8)

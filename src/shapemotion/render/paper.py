@@ -14,12 +14,21 @@ from shapemotion.render.scene import fmt_weights, place
 PAPER_A = 2.0
 #: Section 5, Eq. (33).
 PAPER_E = (0.1, 0.3, 0.5, 0.8)
-PAPER_FIGURES = ("fig4a.png", "fig4b.png", "fig4c.png", "fig5a.png", "fig5b.png", "fig6a.png",
-                 "fig6b.png", "fig7a.png", "fig7b.png", "fig7c.png")
+PAPER_FIGURES = (
+    "fig4a.png",
+    "fig4b.png",
+    "fig4c.png",
+    "fig5a.png",
+    "fig5b.png",
+    "fig6a.png",
+    "fig6b.png",
+    "fig7a.png",
+    "fig7b.png",
+    "fig7c.png",
+)
 #: Size and dpi of every paper figure.
 PAPER_SIZE, PAPER_DPI = (720, 560), 110
-_NOTE = ("object: any shape whose inertia ellipse has b/a = e "
-         "(the path does not depend on its size)")
+_NOTE = "object: any shape whose inertia ellipse has b/a = e (the path does not depend on its size)"
 _S = np.linspace(0.0, 1.0, 401)
 _S11 = np.linspace(0.0, 1.0, 11)
 
@@ -55,15 +64,20 @@ def build_figures(scenarios_dir) -> dict:
     """The matplotlib Figures that :func:`paper_figures` saves (for layout checks)."""
     two, three = _paper_controls(scenarios_dir)
     out = {"fig4a.png": _fig4a(two)}
-    for key, e, col, tag in (("fig4b.png", 0.1, OI["blue"], "4(b)"),
-                             ("fig4c.png", 0.5, OI["green"], "4(c)")):
+    for key, e, col, tag in (
+        ("fig4b.png", 0.1, OI["blue"], "4(b)"),
+        ("fig4c.png", 0.5, OI["green"], "4(c)"),
+    ):
         out[key] = _fig4bc(two, e, col, tag)
     for key, wts, tag in (("fig5a.png", (1, 0.25), "5(a)"), ("fig5b.png", (1, 5), "5(b)")):
         out[key] = _fig5(two, wts, tag)
     out["fig6a.png"] = _fig6a(three)
     out["fig6b.png"] = _fig6b(three)
-    for key, wts, tag in (("fig7a.png", (1, 1, 1), "7(a)"), ("fig7b.png", (1, 0.25, 1), "7(b)"),
-                          ("fig7c.png", (1, 5, 1), "7(c)")):
+    for key, wts, tag in (
+        ("fig7a.png", (1, 1, 1), "7(a)"),
+        ("fig7b.png", (1, 0.25, 1), "7(b)"),
+        ("fig7c.png", (1, 5, 1), "7(c)"),
+    ):
         out[key] = _fig7(three, wts, tag)
     return out
 
@@ -82,8 +96,10 @@ def _paper_controls(scenarios_dir) -> tuple[np.ndarray, np.ndarray]:
         out.append(np.asarray(prepare_mover(sc.movers[0]).motion.control, dtype=np.float64))
     two, three = out
     if two.shape != (2, 3) or three.shape != (3, 3):
-        raise InputError(f"{scenarios_dir}: the paper scenarios must have 2 and 3 control poses, "
-                         f"got {two.shape[0]} and {three.shape[0]}")
+        raise InputError(
+            f"{scenarios_dir}: the paper scenarios must have 2 and 3 control poses, "
+            f"got {two.shape[0]} and {three.shape[0]}"
+        )
     return two, three
 
 
@@ -122,8 +138,7 @@ def _e_colours(n: int):
 def _mark_control(ax, ctrl, label="control poses") -> None:
     ax.plot(ctrl[:, 0], ctrl[:, 1], "s", color="black", ms=5, zorder=5, label=label)
     for i, p in enumerate(ctrl):
-        ax.annotate(f"P{i}", (p[0], p[1]), xytext=(5, 5), textcoords="offset points",
-                    fontsize=8)
+        ax.annotate(f"P{i}", (p[0], p[1]), xytext=(5, 5), textcoords="offset points", fontsize=8)
 
 
 def _fig4a(two):
@@ -135,8 +150,13 @@ def _fig4a(two):
         p = casteljau(two, _S, e=e, weights=(1, 1))
         ax.plot(p[:, 0], p[:, 1], color=col, lw=1.8, label=f"shape-dependent, e = {e}")
     line = rational_bezier(two, _S, (1, 1))
-    ax.plot(line[:, 0], line[:, 1], color=OI["vermillion"], lw=1.6,
-            label="straight line (linear interpolation)")
+    ax.plot(
+        line[:, 0],
+        line[:, 1],
+        color=OI["vermillion"],
+        lw=1.6,
+        label="straight line (linear interpolation)",
+    )
     _mark_control(ax, two)
     return _finish(fig, ax, "Fig. 4(a)  two positions, various e, w = (1, 1)")
 
@@ -148,13 +168,21 @@ def _fig4bc(two, e: float, col, tag: str):
 
     from shapemotion.motion.casteljau import casteljau
 
-    fig, ax = _axes(f"Object: ellipse a = {PAPER_A:g}, b = e·a = {e * PAPER_A:g} "
-                    f"(the paper does not print the size); weights (1, 1).")
+    fig, ax = _axes(
+        f"Object: ellipse a = {PAPER_A:g}, b = e·a = {e * PAPER_A:g} "
+        f"(the paper does not print the size); weights (1, 1)."
+    )
     p = casteljau(two, _S, e=e, weights=(1, 1))
     ax.plot(p[:, 0], p[:, 1], color=col, lw=1.4, label=f"path, e = {e}")
     body = _ellipse(PAPER_A, e * PAPER_A)
-    ax.add_collection(PolyCollection(place(body, casteljau(two, _S11, e=e, weights=(1, 1))),
-                                     facecolors="none", edgecolors=col, linewidths=1.0))
+    ax.add_collection(
+        PolyCollection(
+            place(body, casteljau(two, _S11, e=e, weights=(1, 1))),
+            facecolors="none",
+            edgecolors=col,
+            linewidths=1.0,
+        )
+    )
     ax.add_line(Line2D([], [], color=col, lw=1.0, label="object at s = 0, 0.1, …, 1"))
     _mark_control(ax, two)
     ax.autoscale_view()
@@ -165,23 +193,40 @@ def _fig5(two, wts, tag: str):
     """Unequal weights against the rational linear interpolation."""
     from shapemotion.motion.casteljau import casteljau, rational_bezier
 
-    fig, ax = _axes(f"e = 0.1, weights ({fmt_weights(wts)}); markers at s = 0, 0.1, …, 1; "
-                    f"dotted: equal weights for reference; {_NOTE}.")
+    fig, ax = _axes(
+        f"e = 0.1, weights ({fmt_weights(wts)}); markers at s = 0, 0.1, …, 1; "
+        f"dotted: equal weights for reference; {_NOTE}."
+    )
     for wset, ls, lw, alpha in (((1, 1), ":", 1.0, 0.7), (wts, "-", 1.8, 1.0)):
         p = casteljau(two, _S, e=0.1, weights=wset)
         q = rational_bezier(two, _S, wset)
-        ax.plot(p[:, 0], p[:, 1], ls=ls, lw=lw, alpha=alpha, color=OI["blue"],
-                label=f"shape-dependent, e = 0.1, w = ({fmt_weights(wset)})")
-        ax.plot(q[:, 0], q[:, 1], ls=ls, lw=lw, alpha=alpha, color=OI["vermillion"],
-                label=f"rational linear, w = ({fmt_weights(wset)})")
+        ax.plot(
+            p[:, 0],
+            p[:, 1],
+            ls=ls,
+            lw=lw,
+            alpha=alpha,
+            color=OI["blue"],
+            label=f"shape-dependent, e = 0.1, w = ({fmt_weights(wset)})",
+        )
+        ax.plot(
+            q[:, 0],
+            q[:, 1],
+            ls=ls,
+            lw=lw,
+            alpha=alpha,
+            color=OI["vermillion"],
+            label=f"rational linear, w = ({fmt_weights(wset)})",
+        )
         if wset == wts:
             pm = casteljau(two, _S11, e=0.1, weights=wset)
             qm = rational_bezier(two, _S11, wset)
             ax.plot(pm[:, 0], pm[:, 1], "o", ms=3.5, color=OI["blue"])
             ax.plot(qm[:, 0], qm[:, 1], "o", ms=3.5, color=OI["vermillion"])
     _mark_control(ax, two)
-    return _finish(fig, ax, f"Fig. {tag}  e = 0.1, w = ({fmt_weights(wts)}) vs linear "
-                            f"(rational) interpolation")
+    return _finish(
+        fig, ax, f"Fig. {tag}  e = 0.1, w = ({fmt_weights(wts)}) vs linear (rational) interpolation"
+    )
 
 
 def _fig6a(three):
@@ -203,15 +248,29 @@ def _fig6b(three):
     """The control triangle and the curved control triangle for e = 0.1."""
     from shapemotion.motion.casteljau import casteljau, rational_bezier
 
-    fig, ax = _axes("e = 0.1, weights (1, 1, 1); curved sides: two-position "
-                    f"shape-dependent motions P0–P1, P1–P2, P0–P2 (w = (1, 1)); {_NOTE}.")
+    fig, ax = _axes(
+        "e = 0.1, weights (1, 1, 1); curved sides: two-position "
+        f"shape-dependent motions P0–P1, P1–P2, P0–P2 (w = (1, 1)); {_NOTE}."
+    )
     tri = three[[0, 1, 2, 0]]
-    ax.plot(tri[:, 0], tri[:, 1], color=OI["vermillion"], lw=1.0, ls="--",
-            label="Bézier control triangle")
+    ax.plot(
+        tri[:, 0],
+        tri[:, 1],
+        color=OI["vermillion"],
+        lw=1.0,
+        ls="--",
+        label="Bézier control triangle",
+    )
     for k, (i, j) in enumerate(((0, 1), (1, 2), (0, 2))):
         p = casteljau(three[[i, j]], _S, e=0.1, weights=(1, 1))
-        ax.plot(p[:, 0], p[:, 1], color=OI["blue"], lw=1.0, ls="--",
-                label="curved control triangle (e = 0.1)" if k == 0 else None)
+        ax.plot(
+            p[:, 0],
+            p[:, 1],
+            color=OI["blue"],
+            lw=1.0,
+            ls="--",
+            label="curved control triangle (e = 0.1)" if k == 0 else None,
+        )
     p = casteljau(three, _S, e=0.1, weights=(1, 1, 1))
     ax.plot(p[:, 0], p[:, 1], color=OI["blue"], lw=2.0, label="Bézier-like motion, e = 0.1")
     q = rational_bezier(three, _S, (1, 1, 1))
@@ -227,11 +286,22 @@ def _fig7(three, wts, tag: str):
     fig, ax = _axes(f"e = 0.1, weights ({fmt_weights(wts)}); {_NOTE}.")
     p = casteljau(three, _S, e=0.1, weights=wts)
     q = rational_bezier(three, _S, wts)
-    ax.plot(p[:, 0], p[:, 1], color=OI["blue"], lw=1.8,
-            label=f"Bézier-like, e = 0.1, w = ({fmt_weights(wts)})")
-    ax.plot(q[:, 0], q[:, 1], color=OI["vermillion"], lw=1.8,
-            label=f"rational quadratic Bézier, w = ({fmt_weights(wts)})")
+    ax.plot(
+        p[:, 0],
+        p[:, 1],
+        color=OI["blue"],
+        lw=1.8,
+        label=f"Bézier-like, e = 0.1, w = ({fmt_weights(wts)})",
+    )
+    ax.plot(
+        q[:, 0],
+        q[:, 1],
+        color=OI["vermillion"],
+        lw=1.8,
+        label=f"rational quadratic Bézier, w = ({fmt_weights(wts)})",
+    )
     ax.plot(three[:, 0], three[:, 1], ls="--", color="0.5", lw=0.8)
     _mark_control(ax, three)
-    return _finish(fig, ax, f"Fig. {tag}  e = 0.1 vs rational quadratic Bézier, "
-                            f"w = ({fmt_weights(wts)})")
+    return _finish(
+        fig, ax, f"Fig. {tag}  e = 0.1 vs rational quadratic Bézier, w = ({fmt_weights(wts)})"
+    )

@@ -64,22 +64,36 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
     pts = [c.point for m in scene.movers for c in contacts(m) if c.point is not None]
     if pts:
         pts = np.asarray(pts, dtype=np.float64)
-        ax.plot(pts[:, 0], pts[:, 1], "X", mfc="white", mec="black", ms=9, mew=1.2,
-                ls="none", zorder=6, label="contact points")
+        ax.plot(
+            pts[:, 0],
+            pts[:, 1],
+            "X",
+            mfc="white",
+            mec="black",
+            ms=9,
+            mew=1.2,
+            ls="none",
+            zorder=6,
+            label="contact points",
+        )
     _draw_props(ax, scene)
     bounds = scene.bounds()
     ax.set_xlim(bounds[0], bounds[1])
     ax.set_ylim(bounds[2], bounds[3])
     F.style_axes(ax)
     swept = any(m.swept is not None for m in scene.movers)
-    F.title(ax, f"{scene.name or 'motion'}: path, control polygon, "
-                f"{'swept region, ' if swept else ''}the body at 11 evenly spaced s")
+    F.title(
+        ax,
+        f"{scene.name or 'motion'}: path, control polygon, "
+        f"{'swept region, ' if swept else ''}the body at 11 evenly spaced s",
+    )
     handles = ax.get_legend_handles_labels()[0]
     if touched:
         from matplotlib.patches import Patch
 
-        handles.append(Patch(facecolor=OI["vermillion"], edgecolor=OI["vermillion"],
-                             label="obstacle touched"))
+        handles.append(
+            Patch(facecolor=OI["vermillion"], edgecolor=OI["vermillion"], label="obstacle touched")
+        )
     if w >= 1.5 * h:
         F.legend_outside(fig, handles, where="right upper")
     else:
@@ -93,31 +107,72 @@ def _draw_mover(ax, m, colour: str, first: bool) -> None:
     from matplotlib.collections import PolyCollection
 
     if m.swept is not None:
-        patch = F.geom_patch(m.swept.geometry, facecolor=colour, alpha=0.15, edgecolor="none",
-                             zorder=1)
+        patch = F.geom_patch(
+            m.swept.geometry, facecolor=colour, alpha=0.15, edgecolor="none", zorder=1
+        )
         if patch is not None:
             ax.add_patch(patch)
     s11 = np.linspace(0.0, 1.0, 11)
-    ax.add_collection(PolyCollection(place(m.body.outline, m.motion.poses_at(s11)),
-                                     facecolors="none", edgecolors=colour, linewidths=1.0,
-                                     zorder=3))
+    ax.add_collection(
+        PolyCollection(
+            place(m.body.outline, m.motion.poses_at(s11)),
+            facecolors="none",
+            edgecolors=colour,
+            linewidths=1.0,
+            zorder=3,
+        )
+    )
     path = m.motion.poses_at(np.linspace(0.0, 1.0, 401))
     ctrl = m.motion.control
-    ax.plot(path[:, 0], path[:, 1], color=colour, lw=1.8, zorder=4,
-            label=f"{m.name}: e = {float(m.motion.e):.3g}, weights "
-                  f"({fmt_weights(m.motion.weights)}), frame {m.motion.frame}")
-    ax.plot(ctrl[:, 0], ctrl[:, 1], ls="--", marker="o", ms=4, color=OI["dark"], lw=0.9,
-            zorder=4, label="control polygon (principal-frame centroids)" if first else None)
+    ax.plot(
+        path[:, 0],
+        path[:, 1],
+        color=colour,
+        lw=1.8,
+        zorder=4,
+        label=f"{m.name}: e = {float(m.motion.e):.3g}, weights "
+        f"({fmt_weights(m.motion.weights)}), frame {m.motion.frame}",
+    )
+    ax.plot(
+        ctrl[:, 0],
+        ctrl[:, 1],
+        ls="--",
+        marker="o",
+        ms=4,
+        color=OI["dark"],
+        lw=0.9,
+        zorder=4,
+        label="control polygon (principal-frame centroids)" if first else None,
+    )
 
 
 def _draw_props(ax, scene: Scene) -> None:
     from matplotlib.patches import Polygon
 
     for k, (_, geom, path, final) in enumerate(scene.props):
-        start = geom if path is None else transform_points(
-            prop_transforms(path, np.zeros(1)), geom)[0]
-        ax.add_patch(Polygon(start, closed=True, fill=False, edgecolor=OI["green"], ls=":",
-                             lw=1.2, zorder=3, label="props at the start" if k == 0 else None))
-        ax.add_patch(Polygon(transform_points(final, geom)[0], closed=True,
-                             facecolor=OI["green"], alpha=0.6, edgecolor=OI["green"], zorder=3,
-                             label="props at the end" if k == 0 else None))
+        start = (
+            geom if path is None else transform_points(prop_transforms(path, np.zeros(1)), geom)[0]
+        )
+        ax.add_patch(
+            Polygon(
+                start,
+                closed=True,
+                fill=False,
+                edgecolor=OI["green"],
+                ls=":",
+                lw=1.2,
+                zorder=3,
+                label="props at the start" if k == 0 else None,
+            )
+        )
+        ax.add_patch(
+            Polygon(
+                transform_points(final, geom)[0],
+                closed=True,
+                facecolor=OI["green"],
+                alpha=0.6,
+                edgecolor=OI["green"],
+                zorder=3,
+                label="props at the end" if k == 0 else None,
+            )
+        )

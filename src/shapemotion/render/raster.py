@@ -66,14 +66,14 @@ class Raster:
         ax.set_xlim(cx - 0.5 * unit * aw, cx + 0.5 * unit * aw)
         ax.set_ylim(cy - 0.5 * unit * ah, cy + 0.5 * unit * ah)
         pt = 72.0 / dpi  # points per pixel
-        ax.tick_params(labelsize=max(8.0, 11 * scale) * pt, color="0.3", labelcolor="0.2",
-                       length=3)
+        ax.tick_params(labelsize=max(8.0, 11 * scale) * pt, color="0.3", labelcolor="0.2", length=3)
         ax.grid(True, color="0.9", linewidth=0.8)
         ax.set_axisbelow(True)
         for sp in ax.spines.values():
             sp.set_color("0.3")
-        fig.text(6 / w, 1 - 4 / h, title, ha="left", va="top", color="black",
-                 fontsize=self.font_px * pt)
+        fig.text(
+            6 / w, 1 - 4 / h, title, ha="left", va="top", color="black", fontsize=self.font_px * pt
+        )
         fig.canvas.draw()
         rgba = np.asarray(fig.canvas.buffer_rgba())
         grey = fit(rgba[..., :3].mean(axis=2).round().astype(np.uint8), h, w, 255)

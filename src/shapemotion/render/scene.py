@@ -74,8 +74,9 @@ def final_transform(geom: np.ndarray, prop_result) -> np.ndarray:
     if prop_result is None:
         return np.zeros(3)
     _, c, _ = geometry.polygon_moments(geom)
-    return compose(np.asarray(prop_result.final_pose, dtype=np.float64),
-                   np.array([-c[0], -c[1], 0.0]))
+    return compose(
+        np.asarray(prop_result.final_pose, dtype=np.float64), np.array([-c[0], -c[1], 0.0])
+    )
 
 
 class Scene:
@@ -117,8 +118,11 @@ class Scene:
         for m in self.movers:
             pts.append(place(m.body.outline, m.motion.poses_at(s)).reshape(-1, 2))
             pts.append(place(m.body.outline, m.motion.control).reshape(-1, 2))
-            pts.extend(np.asarray(c.point, dtype=np.float64)[None, :] for c in contacts(m)
-                       if c.point is not None)
+            pts.extend(
+                np.asarray(c.point, dtype=np.float64)[None, :]
+                for c in contacts(m)
+                if c.point is not None
+            )
         for _, geom, path, final in self.props:
             pts.append(transform_points(final, geom).reshape(-1, 2))
             if path is None:

@@ -167,8 +167,9 @@ def integer(value, path: str, lo: int, hi: int | None = None, limit: str = "") -
     return int(value)
 
 
-def array(value, path: str, lo: int = 0, hi: int | None = None, *, item: str = "items",
-           limit: str = "") -> list:
+def array(
+    value, path: str, lo: int = 0, hi: int | None = None, *, item: str = "items", limit: str = ""
+) -> list:
     if not isinstance(value, list | tuple):
         hint = ""
         if isinstance(value, dict) and path in ("movers", "obstacles", "props"):
@@ -188,8 +189,14 @@ def point(value, path: str) -> tuple[float, float]:
     return (num(value[0], f"{path}[0]"), num(value[1], f"{path}[1]"))
 
 
-def num_range(value, path: str, *, lo_min: float | None = None, hi_max: float | None = None,
-           open_lo: bool = False) -> tuple[float, float]:
+def num_range(
+    value,
+    path: str,
+    *,
+    lo_min: float | None = None,
+    hi_max: float | None = None,
+    open_lo: bool = False,
+) -> tuple[float, float]:
     if not isinstance(value, list | tuple) or len(value) != 2:
         raise Bad(path, f"must be a range [lo, hi] (2 numbers), got {got(value)}")
     lo, hi = num(value[0], f"{path}[0]"), num(value[1], f"{path}[1]")
@@ -241,17 +248,21 @@ def check_finite(value, path: str) -> None:
         if isinstance(v, float) and not math.isfinite(v):
             raise Bad(p or None, f"must be finite, got {v}")
         if isinstance(v, dict):
-            items = [(scoped(p, k) if isinstance(k, str) else f"{p}[{k!r}]", x)
-                     for k, x in v.items()]
+            items = [
+                (scoped(p, k) if isinstance(k, str) else f"{p}[{k!r}]", x) for k, x in v.items()
+            ]
             stack.extend(reversed(items))
         elif isinstance(v, list | tuple):
             stack.extend(reversed([(f"{p}[{i}]", x) for i, x in enumerate(v)]))
+
 
 def angle(value, path: str) -> float:
     """An angle written in degrees, within the angle limit, in radians."""
     x = num(value, path)
     limit = LIMITS["abs_angle_deg"]
     if abs(x) > limit:
-        raise Bad(path, f"must be at most {limit:g} degrees in magnitude (the angle limit), "
-                        f"got {got(value)}")
+        raise Bad(
+            path,
+            f"must be at most {limit:g} degrees in magnitude (the angle limit), got {got(value)}",
+        )
     return math.radians(x)

@@ -133,87 +133,156 @@ WEIGHTS = array(POSITIVE, 2, LIMITS["control_poses"])
 # --------------------------------------------------------------------------- tables
 
 TOP = (
-    Key("name", NAME, "string", "the scenario's name",
-        default_text='the file\'s stem (`"scenario"` for a dict)'),
-    Key("description", {"type": "string"}, "string", "one line saying what the scenario shows",
-        default=""),
-    Key("movers", array({"$ref": "#/$defs/mover"}, 1, LIMITS["movers"]),
-        "array of tables `[[movers]]`", "the moving bodies", required=True,
-        default_text=f"required, 1 to {LIMITS['movers']}"),
-    Key("obstacles", array({"$ref": "#/$defs/obstacle"}, 0, LIMITS["obstacles"]),
+    Key(
+        "name",
+        NAME,
+        "string",
+        "the scenario's name",
+        default_text='the file\'s stem (`"scenario"` for a dict)',
+    ),
+    Key(
+        "description",
+        {"type": "string"},
+        "string",
+        "one line saying what the scenario shows",
+        default="",
+    ),
+    Key(
+        "movers",
+        array({"$ref": "#/$defs/mover"}, 1, LIMITS["movers"]),
+        "array of tables `[[movers]]`",
+        "the moving bodies",
+        required=True,
+        default_text=f"required, 1 to {LIMITS['movers']}",
+    ),
+    Key(
+        "obstacles",
+        array({"$ref": "#/$defs/obstacle"}, 0, LIMITS["obstacles"]),
         "array of tables `[[obstacles]]`",
         f"static shapes, at most {LIMITS['obstacles']} (and {LIMITS['convex_pieces']} convex "
-        f"pieces among them)"),
-    Key("props", array({"$ref": "#/$defs/prop"}, 0, LIMITS["props"]),
+        f"pieces among them)",
+    ),
+    Key(
+        "props",
+        array({"$ref": "#/$defs/prop"}, 0, LIMITS["props"]),
         "array of tables `[[props]]`",
-        f"dynamic bodies the movers can push, at most {LIMITS['props']}"),
-    Key("playback", {"$ref": "#/$defs/playback"}, "table", "simulated-time settings",
-        default_text="see below"),
+        f"dynamic bodies the movers can push, at most {LIMITS['props']}",
+    ),
+    Key(
+        "playback",
+        {"$ref": "#/$defs/playback"},
+        "table",
+        "simulated-time settings",
+        default_text="see below",
+    ),
     Key("study", {"$ref": "#/$defs/study"}, "table", "a grid of motion settings to compare"),
     Key("optimize", {"$ref": "#/$defs/optimize"}, "table", "an optimisation problem"),
 )
 
 MOVER = (
     Key("name", NAME, "string", "unique name", required=True),
-    Key("body", {"$ref": "#/$defs/body"}, "inline table",
+    Key(
+        "body",
+        {"$ref": "#/$defs/body"},
+        "inline table",
         "a `box`, `polygon` or `ellipse` shape (below) in the body's own frame; a body box "
         "or ellipse is centred on that frame's origin unless `center` is given",
-        required=True),
-    Key("poses", array({"$ref": "#/$defs/pose"}, 2, LIMITS["control_poses"]),
-        "array of `[x, y, theta]`", "control poses of the body's own frame",
-        "length, length, degrees", required=True,
-        default_text=f"required, 2 to {LIMITS['control_poses']}"),
-    Key("weights", WEIGHTS | {"description": "one per control pose"}, "array of numbers",
+        required=True,
+    ),
+    Key(
+        "poses",
+        array({"$ref": "#/$defs/pose"}, 2, LIMITS["control_poses"]),
+        "array of `[x, y, theta]`",
+        "control poses of the body's own frame",
+        "length, length, degrees",
+        required=True,
+        default_text=f"required, 2 to {LIMITS['control_poses']}",
+    ),
+    Key(
+        "weights",
+        WEIGHTS | {"description": "one per control pose"},
+        "array of numbers",
         f"one per control pose, each > 0; the largest at most {LIMITS['weight_ratio']:g} times "
-        f"the smallest", default_text="all 1"),
-    Key("e", E | {"description": "shape ratio b/a; default: from the body's inertia ellipse"},
-        "number", "shape ratio b/a in (0, 1]; an override (also for an ellipse body). "
+        f"the smallest",
+        default_text="all 1",
+    ),
+    Key(
+        "e",
+        E | {"description": "shape ratio b/a; default: from the body's inertia ellipse"},
+        "number",
+        "shape ratio b/a in (0, 1]; an override (also for an ellipse body). "
         "e > 1 is rejected: the axes would be swapped",
-        default_text="from the body's inertia ellipse"),
-    Key("frame", FRAME, "string",
+        default_text="from the body's inertia ellipse",
+    ),
+    Key(
+        "frame",
+        FRAME,
+        "string",
         '`"start"` (Eq. 25 in the frame of the first control pose; invariant), `"world"` '
         '(literal) or `"pair"` (each blend in the frame of its own first pose; invariant)',
-        default=DEFAULTS["frame"]),
-    Key("samples", integer(2, LIMITS["samples"]), "integer",
+        default=DEFAULTS["frame"],
+    ),
+    Key(
+        "samples",
+        integer(2, LIMITS["samples"]),
+        "integer",
         f"evenly spaced values of s in [0, 1] for reports and frames, 2 to {LIMITS['samples']}",
-        default=DEFAULTS["samples"]),
-    Key("motion", {"enum": list(MOTIONS)}, "string",
+        default=DEFAULTS["samples"],
+    ),
+    Key(
+        "motion",
+        {"enum": list(MOTIONS)},
+        "string",
         '`"bezier"` (one motion of degree = number of poses − 1), `"bspline"` (poses are '
         'B-spline control poses; `degree`, `knots`) or `"through"` (poses are keyframes the '
-        "body passes through, C¹; no weights other than 1)", default="bezier"),
-    Key("degree", integer(1, LIMITS["control_poses"] - 1), "integer",
+        "body passes through, C¹; no weights other than 1)",
+        default="bezier",
+    ),
+    Key(
+        "degree",
+        integer(1, LIMITS["control_poses"] - 1),
+        "integer",
         '`"bspline"` only: the spline degree p ≥ 1; needs at least p + 1 poses',
-        default_text='3 for `"bspline"`'),
-    Key("knots", array(number(0, 1), 4, LIMITS["control_poses"] * 2), "array of numbers",
+        default_text='3 for `"bspline"`',
+    ),
+    Key(
+        "knots",
+        array(number(0, 1), 4, LIMITS["control_poses"] * 2),
+        "array of numbers",
         '`"bspline"` only: number of poses + degree + 1 clamped knots: degree + 1 zeros, '
         "non-decreasing interior values strictly inside (0, 1), each repeated at most degree "
-        "times, degree + 1 ones", default_text="clamped uniform"),
+        "times, degree + 1 ones",
+        default_text="clamped uniform",
+    ),
 )
 
 _SIZE = array(POSITIVE, 2, 2, description="[w, h], both > 0")
-_VERTICES = array(POINT, 3, LIMITS["vertices"],
-                  description="a simple polygon, either winding, concave allowed")
+_VERTICES = array(
+    POINT, 3, LIMITS["vertices"], description="a simple polygon, either winding, concave allowed"
+)
 _SEGMENTS = integer(3, LIMITS["segments"])
 _CENTER = Key("center", POINT, default=(0.0, 0.0))
 
 #: The keys of each shape type (obstacles and props write them next to ``name``).
-SHAPES = MappingProxyType({
-    "box": (Key("size", _SIZE, required=True), _CENTER, Key("angle", ANGLE, default=0.0)),
-    "polygon": (Key("vertices", _VERTICES, required=True),),
-    "ellipse": (
-        Key("a", POSITIVE, required=True),
-        Key("b", POSITIVE, required=True),
-        Key("segments", _SEGMENTS, default=DEFAULTS["segments"]),
-        _CENTER,
-        Key("angle", ANGLE | {"description": "degrees, direction of the a axis"}, default=0.0),
-    ),
-    "circle": (Key("center", POINT, required=True), Key("radius", POSITIVE, required=True)),
-    "segment": (
-        Key("a", POINT, required=True),
-        Key("b", POINT, required=True),
-        Key("radius", NONNEG, default=0.0),
-    ),
-})
+SHAPES = MappingProxyType(
+    {
+        "box": (Key("size", _SIZE, required=True), _CENTER, Key("angle", ANGLE, default=0.0)),
+        "polygon": (Key("vertices", _VERTICES, required=True),),
+        "ellipse": (
+            Key("a", POSITIVE, required=True),
+            Key("b", POSITIVE, required=True),
+            Key("segments", _SEGMENTS, default=DEFAULTS["segments"]),
+            _CENTER,
+            Key("angle", ANGLE | {"description": "degrees, direction of the a axis"}, default=0.0),
+        ),
+        "circle": (Key("center", POINT, required=True), Key("radius", POSITIVE, required=True)),
+        "segment": (
+            Key("a", POINT, required=True),
+            Key("b", POINT, required=True),
+            Key("radius", NONNEG, default=0.0),
+        ),
+    }
+)
 
 OBSTACLE_EXTRA = (Key("name", NAME, required=True),)
 
@@ -225,34 +294,79 @@ PROP_EXTRA = (
 )
 
 PLAYBACK = (
-    Key("duration", POSITIVE | {"description": "seconds of simulated time"}, "number",
-        "simulated time of the whole motion (s from 0 to 1), > 0", "seconds",
-        default=DEFAULTS["duration"]),
-    Key("steps", integer(1, LIMITS["steps"]), "integer", f"physics steps, 1 to {LIMITS['steps']}",
-        default_text="max(samples − 1, 200)"),
-    Key("tolerance", number(LIMITS["min_tolerance"], 1) | {
-        "exclusiveMaximum": 1, "description": "relative to the mover's size"},
-        "number", f"no contact deeper than tolerance × size is missed (proven: docs/math.md); "
+    Key(
+        "duration",
+        POSITIVE | {"description": "seconds of simulated time"},
+        "number",
+        "simulated time of the whole motion (s from 0 to 1), > 0",
+        "seconds",
+        default=DEFAULTS["duration"],
+    ),
+    Key(
+        "steps",
+        integer(1, LIMITS["steps"]),
+        "integer",
+        f"physics steps, 1 to {LIMITS['steps']}",
+        default_text="max(samples − 1, 200)",
+    ),
+    Key(
+        "tolerance",
+        number(LIMITS["min_tolerance"], 1)
+        | {"exclusiveMaximum": 1, "description": "relative to the mover's size"},
+        "number",
+        f"no contact deeper than tolerance × size is missed (proven: docs/math.md); "
         f"at least "
         f"{_short(LIMITS['min_tolerance'])} and < 1 (size = twice the largest vertex distance "
-        f"from the centroid)", "relative to the mover's size", default=DEFAULTS["tolerance"]),
-    Key("gravity", POINT, "`[gx, gy]`", "gravity on the props (0: seen from above)",
-        "length / s²", default=DEFAULTS["gravity"]),
+        f"from the centroid)",
+        "relative to the mover's size",
+        default=DEFAULTS["tolerance"],
+    ),
+    Key(
+        "gravity",
+        POINT,
+        "`[gx, gy]`",
+        "gravity on the props (0: seen from above)",
+        "length / s²",
+        default=DEFAULTS["gravity"],
+    ),
 )
 
 STUDY = (
-    Key("mover", NAME, "string", "required when there are several movers",
-        default_text="the only mover"),
-    Key("e", array(E, 1, STUDY_VALUES), "array of numbers in (0, 1]",
-        f"up to {STUDY_VALUES}", default_text="the mover's e"),
-    Key("weights", array(WEIGHTS, 1, STUDY_VALUES), "array of weight arrays",
+    Key(
+        "mover",
+        NAME,
+        "string",
+        "required when there are several movers",
+        default_text="the only mover",
+    ),
+    Key(
+        "e",
+        array(E, 1, STUDY_VALUES),
+        "array of numbers in (0, 1]",
+        f"up to {STUDY_VALUES}",
+        default_text="the mover's e",
+    ),
+    Key(
+        "weights",
+        array(WEIGHTS, 1, STUDY_VALUES),
+        "array of weight arrays",
         f"each with one weight > 0 per control pose; up to {STUDY_VALUES}",
-        default_text="the mover's weights"),
-    Key("frame", FRAME, "string",
+        default_text="the mover's weights",
+    ),
+    Key(
+        "frame",
+        FRAME,
+        "string",
         '`"start"`, `"world"` or `"pair"`; give `frame` or `frames`, not both',
-        default_text="the mover's frame"),
-    Key("frames", array(FRAME, 1, len(FRAMES), uniqueItems=True), "array of strings",
-        "several frames, each once", default_text="the mover's frame"),
+        default_text="the mover's frame",
+    ),
+    Key(
+        "frames",
+        array(FRAME, 1, len(FRAMES), uniqueItems=True),
+        "array of strings",
+        "several frames, each once",
+        default_text="the mover's frame",
+    ),
 )
 
 VARY_POSE = (
@@ -262,40 +376,77 @@ VARY_POSE = (
 )
 
 VARY = (
-    Key("weights", {"oneOf": [{"type": "boolean"}, array(POSITIVE, 2, 2)],
-                    "description": "true: [0.1, 10]; a range for every weight but the first"},
+    Key(
+        "weights",
+        {
+            "oneOf": [{"type": "boolean"}, array(POSITIVE, 2, 2)],
+            "description": "true: [0.1, 10]; a range for every weight but the first",
+        },
         "`[lo, hi]` with 0 < lo < hi, or `true` (= "
         f"`{json.dumps(list(DEFAULTS['weight_range']))}`), or `false`",
-        "range for every weight but the first, which is held at 1"),
+        "range for every weight but the first, which is held at 1",
+    ),
     Key("e", array(E, 2, 2), "`[lo, hi]` with 0 < lo < hi ≤ 1", "range for e"),
-    Key('"poses[i]"', {"$ref": "#/$defs/vary_pose"}, "inline table with any of `x`, `y`, `theta`",
-        "ranges for control pose i (quoted key), which must exist (0 ≤ i < number of poses)"),
+    Key(
+        '"poses[i]"',
+        {"$ref": "#/$defs/vary_pose"},
+        "inline table with any of `x`, `y`, `theta`",
+        "ranges for control pose i (quoted key), which must exist (0 ≤ i < number of poses)",
+    ),
 )
 
 OPTIMIZE = (
-    Key("mover", NAME, "string", "required when there are several movers",
-        default_text="the only mover"),
-    Key("objective", {"enum": list(OBJECTIVES)}, "string",
-        ", ".join(f"`{o}`" for o in OBJECTIVES), default=DEFAULTS["objective"]),
-    Key("clearance", NONNEG, "number", "required distance from obstacles, ≥ 0", "length",
-        default=DEFAULTS["clearance"]),
-    Key("budget", integer(1, LIMITS["budget"]), "integer",
-        f"evaluations, 1 to {LIMITS['budget']}", default=DEFAULTS["budget"]),
+    Key(
+        "mover",
+        NAME,
+        "string",
+        "required when there are several movers",
+        default_text="the only mover",
+    ),
+    Key(
+        "objective",
+        {"enum": list(OBJECTIVES)},
+        "string",
+        ", ".join(f"`{o}`" for o in OBJECTIVES),
+        default=DEFAULTS["objective"],
+    ),
+    Key(
+        "clearance",
+        NONNEG,
+        "number",
+        "required distance from obstacles, ≥ 0",
+        "length",
+        default=DEFAULTS["clearance"],
+    ),
+    Key(
+        "budget",
+        integer(1, LIMITS["budget"]),
+        "integer",
+        f"evaluations, 1 to {LIMITS['budget']}",
+        default=DEFAULTS["budget"],
+    ),
     Key("seed", integer(0, 2**63 - 1), "integer", "random seed, ≥ 0", default=DEFAULTS["seed"]),
-    Key("vary", {"$ref": "#/$defs/vary"}, "table",
-        "what the optimiser may change; at least one entry", required=True),
+    Key(
+        "vary",
+        {"$ref": "#/$defs/vary"},
+        "table",
+        "what the optimiser may change; at least one entry",
+        required=True,
+    ),
 )
 
 #: The tables that docs/scenarios.md shows as generated key tables, by name.
-TABLES = MappingProxyType({
-    "top": TOP,
-    "movers": MOVER,
-    "props": PROP_EXTRA,
-    "playback": PLAYBACK,
-    "study": STUDY,
-    "optimize": OPTIMIZE,
-    "optimize.vary": VARY,
-})
+TABLES = MappingProxyType(
+    {
+        "top": TOP,
+        "movers": MOVER,
+        "props": PROP_EXTRA,
+        "playback": PLAYBACK,
+        "study": STUDY,
+        "optimize": OPTIMIZE,
+        "optimize.vary": VARY,
+    }
+)
 
 #: Kinds of shape allowed per role, as in the model.
 ROLES = MappingProxyType({"body": BODY_TYPES, "obstacle": OBSTACLE_TYPES, "prop": PROP_TYPES})

@@ -136,7 +136,8 @@ def _read_text(p: Path, file: str) -> str:
         line = raw.count(b"\n", 0, exc.start) + 1
         col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
         raise ScenarioError(
-            file, None,
+            file,
+            None,
             f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line}, column {col} "
             f"({exc.reason}); save the file as UTF-8",
         ) from None
@@ -178,8 +179,11 @@ def _prescan(text: str, file: str) -> None:
                 count = text.count("{", m.end(), _next_header(text, m.end()))
                 how = "inline tables"
         if count > limit:
-            raise ScenarioError(file, kind, f"at most {limit} {kind} allowed (the {kind} "
-                                            f"limit), the file has {count} {how}")
+            raise ScenarioError(
+                file,
+                kind,
+                f"at most {limit} {kind} allowed (the {kind} limit), the file has {count} {how}",
+            )
 
 
 def scenario_from_dict(data, source: str = "<dict>") -> Scenario:
@@ -240,12 +244,20 @@ def _shape(table: dict, path: str, role: str, extra=()):
     if typ not in types:
         hint = suggest(typ, types)
         if role == "body" and typ in ("circle", "segment"):
-            hint = (" (a circle's motion does not depend on its shape; use an ellipse with "
-                    "a = b)" if typ == "circle" else " (a segment has no area)")
+            hint = (
+                " (a circle's motion does not depend on its shape; use an ellipse with a = b)"
+                if typ == "circle"
+                else " (a segment has no area)"
+            )
         raise Bad(tpath, f"unknown {role} type {typ!r}; allowed: {', '.join(types)}{hint}")
     spec = keys.SHAPES[typ]
-    check_keys(table, path, ("type", *keys.names(spec), *extra), keys.required(spec),
-               what=f"a {typ} {role}")
+    check_keys(
+        table,
+        path,
+        ("type", *keys.names(spec), *extra),
+        keys.required(spec),
+        what=f"a {typ} {role}",
+    )
     shape = _SHAPE_READERS[typ](table, path)
     if typ in ("box", "ellipse", "circle"):
         _outline(shape, path)
@@ -270,8 +282,14 @@ def _box(t: dict, path: str) -> Box:
 
 def _polygon(t: dict, path: str) -> PolygonShape:
     vpath = scoped(path, "vertices")
-    raw = array(t["vertices"], vpath, 3, LIMITS["vertices"], item="vertices",
-                limit="the vertices limit per polygon")
+    raw = array(
+        t["vertices"],
+        vpath,
+        3,
+        LIMITS["vertices"],
+        item="vertices",
+        limit="the vertices limit per polygon",
+    )
     verts = tuple(point(v, f"{vpath}[{i}]") for i, v in enumerate(raw))
     shape = PolygonShape(verts)
     try:
@@ -286,8 +304,9 @@ def _ellipse(t: dict, path: str) -> Ellipse:
     b = positive(t["b"], scoped(path, "b"))
     segs = Ellipse.__dataclass_fields__["segments"].default
     if "segments" in t:
-        segs = integer(t["segments"], scoped(path, "segments"), 3, LIMITS["segments"],
-                       "the segments limit")
+        segs = integer(
+            t["segments"], scoped(path, "segments"), 3, LIMITS["segments"], "the segments limit"
+        )
     return Ellipse(a, b, segs, _center(t, path), _angle(t, path))
 
 
@@ -304,8 +323,13 @@ def _segment(t: dict, path: str) -> Segment:
     return Segment(a, b, r)
 
 
-_SHAPE_READERS = {"box": _box, "polygon": _polygon, "ellipse": _ellipse, "circle": _circle,
-                  "segment": _segment}
+_SHAPE_READERS = {
+    "box": _box,
+    "polygon": _polygon,
+    "ellipse": _ellipse,
+    "circle": _circle,
+    "segment": _segment,
+}
 
 
 def _split(exc: Exception, path: str, name: str) -> Bad:
@@ -407,8 +431,9 @@ def _mover(value, path: str) -> Mover:
         frame = choice(t["frame"], f"{path}.frame", keys.FRAME["enum"], "frame")
     samples = Mover.__dataclass_fields__["samples"].default
     if "samples" in t:
-        samples = integer(t["samples"], f"{path}.samples", 2, LIMITS["samples"],
-                          "the samples limit per mover")
+        samples = integer(
+            t["samples"], f"{path}.samples", 2, LIMITS["samples"], "the samples limit per mover"
+        )
     kind, degree, knots = _motion_kind(t, path, n)
     mover = Mover(name, body, poses, weights, e, frame, samples, kind, degree, knots)
     _check_motion(mover, path)
@@ -422,11 +447,16 @@ def _motion_kind(t: dict, path: str, n: int):
         kind = choice(t["motion"], f"{path}.motion", keys.MOTION_KINDS, "motion")
     for key in ("degree", "knots"):
         if key in t and kind != "bspline":
-            raise Bad(f"{path}.{key}", f'only a "bspline" motion has {key}; this mover\'s '
-                                       f"motion is {kind!r}")
+            raise Bad(
+                f"{path}.{key}",
+                f'only a "bspline" motion has {key}; this mover\'s motion is {kind!r}',
+            )
     if kind == "through" and "weights" in t and any(float(w) != 1.0 for w in t["weights"]):
-        raise Bad(f"{path}.weights", 'motion "through" has no weights (its poses are '
-                                     "keyframes the body passes through); leave them out")
+        raise Bad(
+            f"{path}.weights",
+            'motion "through" has no weights (its poses are '
+            "keyframes the body passes through); leave them out",
+        )
     if kind != "bspline":
         return kind, None, None
     degree = None
@@ -434,9 +464,11 @@ def _motion_kind(t: dict, path: str, n: int):
         degree = integer(t["degree"], f"{path}.degree", 1, LIMITS["control_poses"] - 1)
     p = 3 if degree is None else degree
     if n < p + 1:
-        raise Bad(f"{path}.poses", f"a degree-{p} B-spline needs at least {p + 1} control "
-                                   f"poses, got {n}" + ("" if degree is not None else
-                                                        " (degree defaults to 3)"))
+        raise Bad(
+            f"{path}.poses",
+            f"a degree-{p} B-spline needs at least {p + 1} control "
+            f"poses, got {n}" + ("" if degree is not None else " (degree defaults to 3)"),
+        )
     knots = None
     if "knots" in t:
         kpath = f"{path}.knots"
@@ -451,8 +483,14 @@ def _motion_kind(t: dict, path: str, n: int):
 
 
 def _poses(value, ppath: str) -> tuple[tuple[float, float, float], ...]:
-    raw = array(value, ppath, 2, LIMITS["control_poses"], item="control poses",
-                limit="the control-poses limit per mover")
+    raw = array(
+        value,
+        ppath,
+        2,
+        LIMITS["control_poses"],
+        item="control poses",
+        limit="the control-poses limit per mover",
+    )
     poses = []
     for j, p in enumerate(raw):
         pj = f"{ppath}[{j}]"
@@ -502,8 +540,10 @@ def _prop(value, path: str) -> Prop:
 def _check_pieces(obstacles) -> None:
     limit = LIMITS["convex_pieces"]
     # A simple polygon with M vertices has at most M - 2 convex pieces.
-    bound = sum(max(1, geometry.vertex_count(o.shape) - 2) if isinstance(o.shape, PolygonShape)
-                else 1 for o in obstacles)
+    bound = sum(
+        max(1, geometry.vertex_count(o.shape) - 2) if isinstance(o.shape, PolygonShape) else 1
+        for o in obstacles
+    )
     if bound <= limit:
         return
     total = 0

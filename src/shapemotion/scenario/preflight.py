@@ -38,18 +38,31 @@ def motion_settings(kind: str, weights, degree: int | None, knots) -> dict:
     """
     if kind == "through":
         if weights is not None and any(float(w) != 1.0 for w in weights):
-            raise InputError(f'motion "through" has no weights (its poses are keyframes); '
-                             f"leave them out or all 1, got {list(weights)}")
+            raise InputError(
+                f'motion "through" has no weights (its poses are keyframes); '
+                f"leave them out or all 1, got {list(weights)}"
+            )
         return {"weights": None}
     if kind == "bspline":
-        return {"weights": weights, "degree": 3 if degree is None else int(degree),
-                "knots": None if knots is None else tuple(knots)}
+        return {
+            "weights": weights,
+            "degree": 3 if degree is None else int(degree),
+            "knots": None if knots is None else tuple(knots),
+        }
     return {"weights": weights}
 
 
-def motion_problem(control, *, e: float, weights=None, frame: str = DEFAULTS["frame"],
-                   samples: int = 0, kind: str = "bezier", degree: int | None = None,
-                   knots=None) -> str | None:
+def motion_problem(
+    control,
+    *,
+    e: float,
+    weights=None,
+    frame: str = DEFAULTS["frame"],
+    samples: int = 0,
+    kind: str = "bezier",
+    degree: int | None = None,
+    knots=None,
+) -> str | None:
     """What goes wrong evaluating a motion anywhere on [0, 1], or None if nothing does.
 
     Parameters
@@ -90,8 +103,9 @@ def motion_problem(control, *, e: float, weights=None, frame: str = DEFAULTS["fr
     s = np.linspace(0.0, 1.0, max(int(samples), DEFAULTS["denominator_samples"]))
     try:
         with np.errstate(all="ignore"):
-            out = motion_poses(kind, control, s, e=e, frame=frame,
-                               **motion_settings(kind, weights, degree, knots))
+            out = motion_poses(
+                kind, control, s, e=e, frame=frame, **motion_settings(kind, weights, degree, knots)
+            )
     except DenominatorError as exc:
         return exc.message
     except ValueError as exc:
@@ -113,8 +127,9 @@ def principal_control(mover: Mover) -> tuple[np.ndarray, float]:
     return compose(mover.poses_array, bf.ellipse.offset), float(bf.ellipse.e)
 
 
-def mover_problem(mover: Mover, *, e: float | None = None, weights=None,
-                  frame: str | None = None) -> str | None:
+def mover_problem(
+    mover: Mover, *, e: float | None = None, weights=None, frame: str | None = None
+) -> str | None:
     """:func:`motion_problem` for a mover, with e, weights or frame changed if given.
 
     e defaults to the mover's own, else its body's (the inertia ellipse's b/a).
@@ -129,6 +144,13 @@ def mover_problem(mover: Mover, *, e: float | None = None, weights=None,
     control, e_body = principal_control(mover)
     if e is None:
         e = e_body if mover.e is None else mover.e
-    return motion_problem(control, e=e, weights=mover.weights if weights is None else weights,
-                          frame=mover.frame if frame is None else frame, samples=mover.samples,
-                          kind=mover.motion, degree=mover.degree, knots=mover.knots)
+    return motion_problem(
+        control,
+        e=e,
+        weights=mover.weights if weights is None else weights,
+        frame=mover.frame if frame is None else frame,
+        samples=mover.samples,
+        kind=mover.motion,
+        degree=mover.degree,
+        knots=mover.knots,
+    )

@@ -42,8 +42,11 @@ def e_value(value, path: str) -> float:
     """A shape ratio e = b/a in (0, 1], with a hint when the axes look swapped."""
     x = num(value, path)
     if x > 1:
-        raise Bad(path, f"must be in (0, 1], got {got(value)}; e = b/a > 1 means the axes "
-                        f"are swapped (use e = {1 / x:.6g} with the major axis as U)")
+        raise Bad(
+            path,
+            f"must be in (0, 1], got {got(value)}; e = b/a > 1 means the axes "
+            f"are swapped (use e = {1 / x:.6g} with the major axis as U)",
+        )
     if not x > 0:
         raise Bad(path, f"must be in (0, 1], got {got(value)}")
     return check_e(x)
@@ -62,14 +65,17 @@ def playback_table(value) -> Playback:
     if "tolerance" in t:
         tolerance = num(t["tolerance"], "playback.tolerance")
         if not 0 < tolerance < 1:
-            raise Bad("playback.tolerance",
-                       f"must be > 0 and < 1 (relative to the mover's size), "
-                       f"got {got(t['tolerance'])}")
+            raise Bad(
+                "playback.tolerance",
+                f"must be > 0 and < 1 (relative to the mover's size), got {got(t['tolerance'])}",
+            )
         if tolerance < LIMITS["min_tolerance"]:
-            raise Bad("playback.tolerance",
-                      f"must be at least {LIMITS['min_tolerance']:g} (relative to the mover's "
-                      f"size), "
-                       f"got {got(t['tolerance'])}")
+            raise Bad(
+                "playback.tolerance",
+                f"must be at least {LIMITS['min_tolerance']:g} (relative to the mover's "
+                f"size), "
+                f"got {got(t['tolerance'])}",
+            )
     gravity = point(t["gravity"], "playback.gravity") if "gravity" in t else pb.gravity
     return Playback(duration, steps, tolerance, gravity)
 
@@ -79,12 +85,15 @@ def which_mover(t: dict, path: str, movers) -> Mover:
     if "mover" in t:
         nm = string(t["mover"], f"{path}.mover")
         if nm not in names:
-            raise Bad(f"{path}.mover",
-                       f"no mover named {nm!r}; movers: {', '.join(names)}{suggest(nm, names)}")
+            raise Bad(
+                f"{path}.mover",
+                f"no mover named {nm!r}; movers: {', '.join(names)}{suggest(nm, names)}",
+            )
         return movers[names.index(nm)]
     if len(movers) > 1:
-        raise Bad(f"{path}.mover",
-                   f"missing: required when there are several movers ({', '.join(names)})")
+        raise Bad(
+            f"{path}.mover", f"missing: required when there are several movers ({', '.join(names)})"
+        )
     return movers[0]
 
 
@@ -104,8 +113,11 @@ def study_table(value, movers) -> Study:
     count = max(len(es), 1) * max(len(weights), 1) * max(len(frames), 1)
     limit = LIMITS["study_points"]
     if count > limit:
-        raise Bad("study", f"describes {count} motions, more than the limit of {limit} "
-                           f"motions per study (the study-points limit); list fewer values")
+        raise Bad(
+            "study",
+            f"describes {count} motions, more than the limit of {limit} "
+            f"motions per study (the study-points limit); list fewer values",
+        )
 
     _check_grid(mover, es, weights, frames)
     return Study(es, weights, frames, t.get("mover"))
@@ -121,12 +133,18 @@ def _study_weights(value, mover: Mover) -> tuple[tuple[float, ...], ...]:
         if not isinstance(row, list | tuple):
             raise Bad(rp, f"must be an array of {n} weights, got {got(row)}")
         if len(row) != n:
-            raise Bad(rp, f"expected {n} weights (mover {mover.name!r} has {n} control "
-                           f"poses), got {len(row)}")
+            raise Bad(
+                rp,
+                f"expected {n} weights (mover {mover.name!r} has {n} control "
+                f"poses), got {len(row)}",
+            )
         rows.append(tuple(positive(v, f"{rp}[{k}]") for k, v in enumerate(row)))
     if mover.motion == "through":
-        raise Bad("study.weights", f'mover {mover.name!r} has motion "through", which has '
-                                   f"no weights (its poses are keyframes)")
+        raise Bad(
+            "study.weights",
+            f'mover {mover.name!r} has motion "through", which has '
+            f"no weights (its poses are keyframes)",
+        )
     return tuple(rows)
 
 
@@ -139,8 +157,9 @@ def _study_frames(t: dict) -> tuple[str, ...]:
     if "frames" not in t:
         return ()
     raw = array(t["frames"], "study.frames", 1, len(keys.FRAME["enum"]), item="frames")
-    frames = tuple(choice(v, f"study.frames[{k}]", keys.FRAME["enum"], "frame")
-                   for k, v in enumerate(raw))
+    frames = tuple(
+        choice(v, f"study.frames[{k}]", keys.FRAME["enum"], "frame") for k, v in enumerate(raw)
+    )
     if len(set(frames)) != len(frames):
         raise Bad("study.frames", f"lists a frame twice: {list(frames)}")
     return frames
@@ -153,21 +172,35 @@ def _check_grid(mover: Mover, es, weights, frames) -> None:
     for k, e in enumerate(es or (e_default,)):
         for j, w in enumerate(weights or (mover.weights,)):
             for f in frames or (mover.frame,):
-                problem = motion_problem(control, e=e, weights=w, frame=f,
-                                         samples=mover.samples, kind=mover.motion,
-                                         degree=mover.degree, knots=mover.knots)
+                problem = motion_problem(
+                    control,
+                    e=e,
+                    weights=w,
+                    frame=f,
+                    samples=mover.samples,
+                    kind=mover.motion,
+                    degree=mover.degree,
+                    knots=mover.knots,
+                )
                 if problem:
-                    field = (f"study.weights[{j}]" if weights else
-                             f"study.e[{k}]" if es else "study.frames")
-                    raise Bad(field, f"with e = {e!r}, weights = {list(w)}, frame = {f!r}: "
-                                     f"{problem}")
+                    field = (
+                        f"study.weights[{j}]"
+                        if weights
+                        else f"study.e[{k}]"
+                        if es
+                        else "study.frames"
+                    )
+                    raise Bad(
+                        field, f"with e = {e!r}, weights = {list(w)}, frame = {f!r}: {problem}"
+                    )
 
 
 def optimize_table(value, movers) -> Optimize:
     """The ``[optimize]`` table and its ``[optimize.vary]``."""
     t = as_table(value, "optimize")
-    check_keys(t, "optimize", keys.names(keys.OPTIMIZE), keys.required(keys.OPTIMIZE),
-               what="[optimize]")
+    check_keys(
+        t, "optimize", keys.names(keys.OPTIMIZE), keys.required(keys.OPTIMIZE), what="[optimize]"
+    )
     mover = which_mover(t, "optimize", movers)
     opt = Optimize()
     objective = opt.objective
@@ -206,15 +239,17 @@ def _vary(vary: dict, mover: Mover):
             else:
                 weights = num_range(v, kp, lo_min=0.0, open_lo=True, hi_max=LIMITS["abs_value"])
             if weights is not None and mover.motion == "through":
-                raise Bad(kp, f'mover {mover.name!r} has motion "through", which has no '
-                              f"weights to vary (its poses are keyframes)")
+                raise Bad(
+                    kp,
+                    f'mover {mover.name!r} has motion "through", which has no '
+                    f"weights to vary (its poses are keyframes)",
+                )
         elif k == "e":
             e = num_range(v, kp, lo_min=0.0, open_lo=True, hi_max=1.0)
         elif m := VARY_POSE_RE.fullmatch(k):
             idx = int(m.group(1))
             if idx >= n:
-                raise Bad(kp, f"no control pose {idx}: mover {mover.name!r} has poses "
-                               f"0..{n - 1}")
+                raise Bad(kp, f"no control pose {idx}: mover {mover.name!r} has poses 0..{n - 1}")
             pt = as_table(v, kp)
             check_keys(pt, kp, keys.names(keys.VARY_POSE), what="a varied pose")
             if not pt:
@@ -227,9 +262,9 @@ def _vary(vary: dict, mover: Mover):
                 th = (angle(lo, f"{kp}.theta[0]"), angle(hi, f"{kp}.theta[1]"))
             poses.append(VaryPose(idx, x, y, th))
         else:
-            msg = "unknown key; allowed: weights, e, \"poses[i]\" (quoted, i a control index)"
+            msg = 'unknown key; allowed: weights, e, "poses[i]" (quoted, i a control index)'
             if k.startswith(("pose", "Pose")) or suggest(k, ("poses[0]",)):
-                msg += "; write it as \"poses[1]\" = { x = [lo, hi] }"
+                msg += '; write it as "poses[1]" = { x = [lo, hi] }'
             else:
                 msg += suggest(k, ("weights", "e"))
             raise Bad(kp, msg)

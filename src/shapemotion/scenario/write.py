@@ -108,8 +108,12 @@ def _study_dict(st) -> dict:
 
 def _optimize_dict(op) -> dict:
     d: dict = {} if op.mover is None else {"mover": op.mover}
-    d.update(objective=op.objective, clearance=float(op.clearance), budget=int(op.budget),
-             seed=int(op.seed))
+    d.update(
+        objective=op.objective,
+        clearance=float(op.clearance),
+        budget=int(op.budget),
+        seed=int(op.seed),
+    )
     vary: dict = {}
     if op.weights is not None:
         vary["weights"] = _floats(op.weights)
@@ -141,9 +145,16 @@ def scenario_to_dict(scenario: Scenario) -> dict:
     if sc.obstacles:
         out["obstacles"] = [{"name": o.name, **_shape_dict(o.shape)} for o in sc.obstacles]
     if sc.props:
-        out["props"] = [{"name": p.name, **_shape_dict(p.shape), "mass": float(p.mass),
-                         "friction": float(p.friction), "elasticity": float(p.elasticity)}
-                        for p in sc.props]
+        out["props"] = [
+            {
+                "name": p.name,
+                **_shape_dict(p.shape),
+                "mass": float(p.mass),
+                "friction": float(p.friction),
+                "elasticity": float(p.elasticity),
+            }
+            for p in sc.props
+        ]
     pb = sc.playback
     playback: dict = {"duration": float(pb.duration)}
     if pb.steps is not None:

@@ -69,9 +69,14 @@ __all__ = [
 ]
 
 
-def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-         props: Sequence[model.Prop] = (), playback: model.Playback | None = None,
-         *, observer: Callable[[int, float, Scene], None] | None = None) -> PlaybackResult:
+def play(
+    tracks: Sequence[Track],
+    obstacles: Sequence[model.Obstacle] = (),
+    props: Sequence[model.Prop] = (),
+    playback: model.Playback | None = None,
+    *,
+    observer: Callable[[int, float, Scene], None] | None = None,
+) -> PlaybackResult:
     """Detect every mover's contacts, then push the props in a physics pass.
 
     Parameters
@@ -117,7 +122,5 @@ def play(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
     # detecting among them
     scene = build(tracks, checked, obstacles, (), (0.0, 0.0))
     movers = run_detection(tracks, checked, obstacles, scene)
-    prop_results, steps = simulate(tracks, checked, obstacles, props, playback, observer,
-                                   scene)
+    prop_results, steps = simulate(tracks, checked, obstacles, props, playback, observer, scene)
     return PlaybackResult(movers=movers, props=prop_results, steps=steps)
-

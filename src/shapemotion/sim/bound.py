@@ -27,8 +27,16 @@ from shapemotion.motion.poses import chord_travel
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.records import Track
 
-__all__ = ["MIN_STEP", "PATH_CONVERGED", "PATH_SUBSTEPS", "TravelBound", "chord_bound",
-           "path_bound", "step_travel", "subdivide"]
+__all__ = [
+    "MIN_STEP",
+    "PATH_CONVERGED",
+    "PATH_SUBSTEPS",
+    "TravelBound",
+    "chord_bound",
+    "path_bound",
+    "step_travel",
+    "subdivide",
+]
 
 #: Sub-steps per step in :func:`path_bound`; halving them gives the error estimate.
 PATH_SUBSTEPS = 4
@@ -160,8 +168,9 @@ class TravelBound:
         one = ka == kb
         head = self.speed[ka] * np.where(one, b - a, g[ka + 1] - a)
         tail = np.where(one, 0.0, self.speed[kb] * (b - g[kb]))
-        middle = np.where(one, 0.0, self._cum[kb] - self._cum[np.minimum(ka + 1, kb)]
-                          + self._cum_err)
+        middle = np.where(
+            one, 0.0, self._cum[kb] - self._cum[np.minimum(ka + 1, kb)] + self._cum_err
+        )
         return np.maximum(head + tail + middle, 0.0) * (1.0 + _ROUND)
 
 
@@ -226,11 +235,14 @@ def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) 
     if bad.any():
         if _depth >= 40:
             k = int(np.flatnonzero(bad)[0])
-            raise InputError(f"mover {track.name!r}: the motion is not continuous near "
-                             f"s = {a[k]!r} (its path length does not converge)")
+            raise InputError(
+                f"mover {track.name!r}: the motion is not continuous near "
+                f"s = {a[k]!r} (its path length does not converge)"
+            )
         mid = 0.5 * (a[bad] + b[bad])
-        bound[bad] = (path_bound(track, a[bad], mid, r, _depth + 1)
-                      + path_bound(track, mid, b[bad], r, _depth + 1))
+        bound[bad] = path_bound(track, a[bad], mid, r, _depth + 1) + path_bound(
+            track, mid, b[bad], r, _depth + 1
+        )
     return bound
 
 
@@ -260,6 +272,5 @@ def subdivide(s: np.ndarray, counts: np.ndarray):
     """
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
     j = np.arange(int(counts.sum())) - np.repeat(first, counts)
-    s_new = np.append(np.repeat(s[:-1], counts) + np.repeat(np.diff(s) / counts, counts) * j,
-                      s[-1])
+    s_new = np.append(np.repeat(s[:-1], counts) + np.repeat(np.diff(s) / counts, counts) * j, s[-1])
     return s_new, np.flatnonzero(j > 0), np.repeat(counts > 1, counts)

@@ -30,8 +30,9 @@ def check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
     for k, p in enumerate(t.pieces):
         a = np.asarray(p, dtype=np.float64)
         if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3 or not np.all(np.isfinite(a)):
-            raise InputError(f"mover {t.name!r}: piece {k} must be (K >= 3, 2) finite, "
-                             f"got shape {a.shape}")
+            raise InputError(
+                f"mover {t.name!r}: piece {k} must be (K >= 3, 2) finite, got shape {a.shape}"
+            )
         pieces.append(a)
     r = number(t.r_max, f"mover {t.name!r}: r_max", positive=True)
     # A too small r_max would break the motion bound: trust the vertices.
@@ -39,8 +40,10 @@ def check_track(t: Track) -> tuple[tuple[np.ndarray, ...], float]:
     if isinstance(t.samples, bool) or not isinstance(t.samples, int | np.integer):
         raise InputError(f"mover {t.name!r}: samples must be an integer, got {t.samples!r}")
     if not 2 <= t.samples <= model.LIMITS["samples"]:
-        raise InputError(f"mover {t.name!r} has {t.samples} samples; it needs at least 2 "
-                         f"and the limit is {model.LIMITS['samples']}")
+        raise InputError(
+            f"mover {t.name!r} has {t.samples} samples; it needs at least 2 "
+            f"and the limit is {model.LIMITS['samples']}"
+        )
     number(t.tolerance, f"mover {t.name!r}: tolerance", positive=True)
     if not callable(t.poses_at):
         raise TypeError(f"mover {t.name!r}: poses_at must be callable")
@@ -56,12 +59,15 @@ def track_poses(t: Track, s: np.ndarray) -> np.ndarray:
     s = np.asarray(s, dtype=np.float64)
     p = np.asarray(t.poses_at(s), dtype=np.float64)
     if p.shape != (len(s), 3):
-        raise InputError(f"mover {t.name!r}: poses_at returned shape {p.shape} "
-                         f"for {len(s)} parameters; expected ({len(s)}, 3)")
+        raise InputError(
+            f"mover {t.name!r}: poses_at returned shape {p.shape} "
+            f"for {len(s)} parameters; expected ({len(s)}, 3)"
+        )
     if not np.all(np.isfinite(p)):
         k = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
-        raise InputError(f"mover {t.name!r}: poses_at gave a non-finite pose {p[k].tolist()} "
-                         f"at s = {s[k]!r}")
+        raise InputError(
+            f"mover {t.name!r}: poses_at gave a non-finite pose {p[k].tolist()} at s = {s[k]!r}"
+        )
     return p
 
 
@@ -73,9 +79,12 @@ def _shape_vertices(shape) -> int:
     return 0
 
 
-def check_limits(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-                 props: Sequence[model.Prop] = (), playback: model.Playback | None = None
-                 ) -> None:
+def check_limits(
+    tracks: Sequence[Track],
+    obstacles: Sequence[model.Obstacle] = (),
+    props: Sequence[model.Prop] = (),
+    playback: model.Playback | None = None,
+) -> None:
     """Refuse a scene beyond :data:`shapemotion.model.LIMITS`, cheaply (counts only).
 
     Raises
@@ -86,9 +95,11 @@ def check_limits(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = 
     """
     lim = model.LIMITS
     if len(obstacles) > lim["obstacles"]:
-        raise LimitError(f"scenario has {len(obstacles)} obstacles; the limit is "
-                         f"{lim['obstacles']} (pymunk becomes unstable with very many "
-                         f"static shapes)")
+        raise LimitError(
+            f"scenario has {len(obstacles)} obstacles; the limit is "
+            f"{lim['obstacles']} (pymunk becomes unstable with very many "
+            f"static shapes)"
+        )
     if len(tracks) > lim["movers"]:
         raise LimitError(f"scenario has {len(tracks)} movers; the limit is {lim['movers']}")
     if len(props) > lim["props"]:

@@ -88,8 +88,9 @@ def search_clearance(ms: MoverSearch) -> None:
         values.append(_value(f, R0))
     s = np.concatenate([seed_s, grid])
     v = np.concatenate([seed_v, np.array([x for x, _ in values], dtype=np.float64)])
-    exact = np.concatenate([np.ones(seed_s.size, dtype=bool),
-                            np.array([e for _, e in values], dtype=bool)])
+    exact = np.concatenate(
+        [np.ones(seed_s.size, dtype=bool), np.array([e for _, e in values], dtype=bool)]
+    )
     o = np.argsort(s, kind="stable")
     s, v, exact = s[o], v[o], exact[o]
     bounds = ms.bound_to_any(s[:-1], s[1:])
@@ -132,15 +133,15 @@ def _tighten(ms: MoverSearch, s, v, exact, bounds):
     parts = np.clip(np.ceil(bounds[cut] / (2.0 * near)), 2, 16).astype(np.intp)
     # radii beyond U + δ: a miss then proves the step on its own
     requery = np.flatnonzero(again)
-    R_again = np.maximum(max(U, 0.0) + np.maximum(scale, 2.0 * adjacent[requery]),
-                         2.0 * v[requery])
+    R_again = np.maximum(max(U, 0.0) + np.maximum(scale, 2.0 * adjacent[requery]), 2.0 * v[requery])
     counts = np.ones(len(s) - 1, dtype=np.intp)
     counts[cut] = parts
     s_new, inner, split = subdivide(s, counts)
     owner = np.repeat(np.arange(len(s) - 1), counts)[inner]
     R_new = max(U, 0.0) + np.maximum(scale, bounds[owner] / counts[owner])
-    found = probe.evaluate(np.concatenate([s[requery], s_new[inner]]),
-                           np.concatenate([R_again, R_new]))
+    found = probe.evaluate(
+        np.concatenate([s[requery], s_new[inner]]), np.concatenate([R_again, R_new])
+    )
     for k, (idx, Rk) in enumerate(zip(requery.tolist(), R_again.tolist(), strict=True)):
         probe.note(found[k], float(s[idx]), keep=False)
         v[idx], exact[idx] = _value(found[k], Rk)

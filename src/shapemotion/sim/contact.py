@@ -174,8 +174,12 @@ def convex_contact(mover: np.ndarray, other: np.ndarray, radius: float = 0.0) ->
         u = (q - p) / float(np.hypot(*(q - p)))
     point = q - radius * u
     signed = float((point - p) @ u)
-    return ContactGeometry(signed, (float(point[0]), float(point[1])),
-                           (float(p[0]), float(p[1])), (float(u[0]) + 0.0, float(u[1]) + 0.0))
+    return ContactGeometry(
+        signed,
+        (float(point[0]), float(point[1])),
+        (float(p[0]), float(p[1])),
+        (float(u[0]) + 0.0, float(u[1]) + 0.0),
+    )
 
 
 def placed(vertices: np.ndarray, pose) -> np.ndarray:

@@ -100,8 +100,7 @@ class Detector:
 
     def run(self) -> list[MoverSearch]:
         """Detect and measure every mover; one finished :class:`MoverSearch` each."""
-        s = np.unique(np.concatenate([np.linspace(0.0, 1.0, int(t.samples))
-                                      for t in self.tracks]))
+        s = np.unique(np.concatenate([np.linspace(0.0, 1.0, int(t.samples)) for t in self.tracks]))
         poses = [track_poses(t, s) for t in self.tracks]
         # one pass of the motion bound over the first grid; sub-steps reuse it
         self.travel = [TravelBound(t, s, r) for t, r in zip(self.tracks, self.r_max, strict=True)]
@@ -121,8 +120,9 @@ class Detector:
         return searches
 
 
-def detect_contacts(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-                    *, scene: Scene | None = None) -> tuple[MoverCollision, ...]:
+def detect_contacts(
+    tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (), *, scene: Scene | None = None
+) -> tuple[MoverCollision, ...]:
     """Every contact of every mover with the obstacles and with the other movers.
 
     Parameters
@@ -177,8 +177,11 @@ class _ContactGeometry:
     def at(self, i: int, x_id: int, s: float) -> ContactGeometry:
         """Geometry of mover i against x_id at s (the deepest pair of pieces)."""
         n_obs = self.det.n_obs
-        other = (self._obstacle(x_id) if x_id < n_obs
-                 else [(p, 0.0) for p in self._mover(x_id - n_obs, s)])
+        other = (
+            self._obstacle(x_id)
+            if x_id < n_obs
+            else [(p, 0.0) for p in self._mover(x_id - n_obs, s)]
+        )
         return deepest_pair(self._mover(i, s), other)
 
 
@@ -194,16 +197,46 @@ def _contacts_per_mover(det: Detector, tracks, searches, geometry) -> list[list[
             depth = max(0.0, -g.signed_distance)
             span = (float(s0), float(s1))
             if x_id < n_obs:
-                per[i].append(Contact(det.names[x_id], "obstacle", *span, depth, float(sd),
-                                      g.point, g.mover_point, g.normal))
+                per[i].append(
+                    Contact(
+                        det.names[x_id],
+                        "obstacle",
+                        *span,
+                        depth,
+                        float(sd),
+                        g.point,
+                        g.mover_point,
+                        g.normal,
+                    )
+                )
             else:
                 j = x_id - n_obs
-                per[i].append(Contact(tracks[j].name, "mover", *span, depth, float(sd),
-                                      g.point, g.mover_point, g.normal))
+                per[i].append(
+                    Contact(
+                        tracks[j].name,
+                        "mover",
+                        *span,
+                        depth,
+                        float(sd),
+                        g.point,
+                        g.mover_point,
+                        g.normal,
+                    )
+                )
                 # seen from the other mover: the roles of the points swap
                 flipped = (-g.normal[0] + 0.0, -g.normal[1] + 0.0)
-                per[j].append(Contact(tracks[i].name, "mover", *span, depth, float(sd),
-                                      g.mover_point, g.point, flipped))
+                per[j].append(
+                    Contact(
+                        tracks[i].name,
+                        "mover",
+                        *span,
+                        depth,
+                        float(sd),
+                        g.mover_point,
+                        g.point,
+                        flipped,
+                    )
+                )
     return per
 
 
@@ -220,8 +253,11 @@ def _clearance(det: Detector, ms: MoverSearch, contacts) -> Clearance:
     if not (ms.has_others and math.isfinite(best[0])):
         return Clearance(None, None, None)
     deepest = max(contacts, key=lambda c: c.max_depth, default=None)
-    if (deepest is not None and deepest.max_depth > 0.0
-            and -float(best[0]) <= deepest.max_depth + ms.tolerance):
+    if (
+        deepest is not None
+        and deepest.max_depth > 0.0
+        and -float(best[0]) <= deepest.max_depth + ms.tolerance
+    ):
         return Clearance(-deepest.max_depth, deepest.s_max_depth, deepest.with_)
     return Clearance(float(best[0]), float(best[1]), det.names[best[2]])
 
@@ -239,16 +275,18 @@ def run_detection(tracks, checked, obstacles, scene=None) -> tuple[MoverCollisio
     for i, (t, ms) in enumerate(zip(tracks, searches, strict=True)):
         cs = tuple(sorted(per[i], key=lambda c: (c.s_start, c.s_end, c.kind, c.with_)))
         clear = _clearance(det, ms, cs)
-        out.append(MoverCollision(
-            name=t.name,
-            collided=bool(cs),
-            first_contact_s=min(c.s_start for c in cs) if cs else None,
-            contact_fraction=union_length([(c.s_start, c.s_end) for c in cs]),
-            max_depth=max((c.max_depth for c in cs), default=0.0),
-            contacts=cs,
-            clearance=clear,
-            queries=int(det.querier.queries[i]),
-        ))
+        out.append(
+            MoverCollision(
+                name=t.name,
+                collided=bool(cs),
+                first_contact_s=min(c.s_start for c in cs) if cs else None,
+                contact_fraction=union_length([(c.s_start, c.s_end) for c in cs]),
+                max_depth=max((c.max_depth for c in cs), default=0.0),
+                contacts=cs,
+                clearance=clear,
+                queries=int(det.querier.queries[i]),
+            )
+        )
     return tuple(out)
 
 

@@ -55,12 +55,17 @@ def contact_runs(ms: MoverSearch) -> list:
     for a0, b0 in zip(starts.tolist(), ends.tolist(), strict=True):
         x_id = int(other[a0])
         r0, r1 = int(r[a0]), int(r[b0])
-        tol = (ms.tolerance if x_id < det.n_obs
-               else min(ms.tolerance, det.tol[x_id - det.n_obs]))
-        s_lo = (float(s_sorted[r0]) if r0 == 0 else
-                _boundary(ms, x_id, float(s_sorted[r0 - 1]), float(s_sorted[r0]), tol))
-        s_hi = (float(s_sorted[r1]) if r1 == n - 1 else
-                _boundary(ms, x_id, float(s_sorted[r1 + 1]), float(s_sorted[r1]), tol))
+        tol = ms.tolerance if x_id < det.n_obs else min(ms.tolerance, det.tol[x_id - det.n_obs])
+        s_lo = (
+            float(s_sorted[r0])
+            if r0 == 0
+            else _boundary(ms, x_id, float(s_sorted[r0 - 1]), float(s_sorted[r0]), tol)
+        )
+        s_hi = (
+            float(s_sorted[r1])
+            if r1 == n - 1
+            else _boundary(ms, x_id, float(s_sorted[r1 + 1]), float(s_sorted[r1]), tol)
+        )
         run = [(float(s_sorted[t]), float(dist[a0 + t - r0])) for t in range(r0, r1 + 1)]
         steps = [ms.pair_bound(bounds_sorted[:, t], x_id) for t in range(r0, r1)]
         d, sd, rec = _deepest(ms, x_id, run, steps, s_lo, s_hi, tol)

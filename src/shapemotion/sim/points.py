@@ -43,8 +43,10 @@ class Probe:
         """Hits (dict or None) of the mover at each parameter ``s`` with radius ``R``."""
         self.evaluations += len(s)
         if self.evaluations > MAX_EVALUATIONS:
-            raise RuntimeError(f"mover {self.name!r}: collision refinement did not converge "
-                               f"after {MAX_EVALUATIONS} evaluations")
+            raise RuntimeError(
+                f"mover {self.name!r}: collision refinement did not converge "
+                f"after {MAX_EVALUATIONS} evaluations"
+            )
         return self.querier.evaluate(self.index, np.asarray(s), np.asarray(R))
 
     def consider(self, found: dict | None, s: float) -> None:
@@ -138,8 +140,9 @@ class SamplePoints:
         self.end_row[k] = len(self.hit_point)
         self.nearest[k] = nearest
 
-    def load_grid(self, s: np.ndarray, bounds: np.ndarray, R: np.ndarray, found: list,
-                  probe: Probe) -> None:
+    def load_grid(
+        self, s: np.ndarray, bounds: np.ndarray, R: np.ndarray, found: list, probe: Probe
+    ) -> None:
         """Take the first grid: parameters, step bounds, radii and hits (None: no hit)."""
         n = len(s)
         self.grow(n)

@@ -55,10 +55,14 @@ def physics_steps(tracks: Sequence[Track], playback: model.Playback) -> int:
     return max(max((int(t.samples) for t in tracks), default=2) - 1, 200)
 
 
-def simulate_props(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-                   props: Sequence[model.Prop] = (), playback: model.Playback | None = None,
-                   *, observer: Callable[[int, float, Scene], None] | None = None
-                   ) -> tuple[tuple[PropResult, ...], int]:
+def simulate_props(
+    tracks: Sequence[Track],
+    obstacles: Sequence[model.Obstacle] = (),
+    props: Sequence[model.Prop] = (),
+    playback: model.Playback | None = None,
+    *,
+    observer: Callable[[int, float, Scene], None] | None = None,
+) -> tuple[tuple[PropResult, ...], int]:
     """Step the physics and let the movers push the props.
 
     Sub-steps as in the module docstring. ``collision_slop`` is 1 % of the
@@ -91,8 +95,7 @@ def simulate_props(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] 
     tracks = list(tracks)
     playback = model.Playback() if playback is None else playback
     check_limits(tracks, obstacles, props, playback)
-    return simulate(tracks, [check_track(t) for t in tracks], obstacles, props, playback,
-                    observer)
+    return simulate(tracks, [check_track(t) for t in tracks], obstacles, props, playback, observer)
 
 
 def _substeps(tracks, checked, steps: int, h: float):
@@ -106,8 +109,9 @@ def _substeps(tracks, checked, steps: int, h: float):
     first = np.concatenate([[0], np.cumsum(n_sub)[:-1]])
     total = int(n_sub.sum())
     within = np.arange(total) - np.repeat(first, n_sub)
-    s_sub = np.append(np.repeat(sk[:-1], n_sub)
-                      + np.repeat(np.diff(sk) / n_sub, n_sub) * within, 1.0)
+    s_sub = np.append(
+        np.repeat(sk[:-1], n_sub) + np.repeat(np.diff(sk) / n_sub, n_sub) * within, 1.0
+    )
     ends = set((first + n_sub).tolist())  # sub-step indices that finish a step
     return sk, s_sub, n_sub, ends
 
@@ -205,9 +209,11 @@ def _rates(t: Track, s: np.ndarray, ds_dt: float) -> list | None:
         raise TypeError(f"mover {t.name!r}: velocity_at must be callable or None")
     d = np.asarray(t.velocity_at(s), dtype=np.float64)
     if d.shape != (len(s), 3) or not np.all(np.isfinite(d)):
-        raise InputError(f"mover {t.name!r}: velocity_at must return finite rates of shape "
-                         f"({len(s)}, 3) for {len(s)} parameters; got shape {d.shape}"
-                         f"{'' if d.shape != (len(s), 3) else ' with inf or NaN'}")
+        raise InputError(
+            f"mover {t.name!r}: velocity_at must return finite rates of shape "
+            f"({len(s)}, 3) for {len(s)} parameters; got shape {d.shape}"
+            f"{'' if d.shape != (len(s), 3) else ' with inf or NaN'}"
+        )
     return (d * ds_dt).tolist()
 
 
@@ -223,9 +229,14 @@ def _prop_results(props, scene: Scene, start, touched) -> tuple[PropResult, ...]
         moved_by = math.hypot(x - x0, y - y0)
         size = 2.0 * float(np.hypot(*geometry.outline(pr.shape).T).max())
         moved = moved_by > MOVED_RTOL * size or abs(a - a0) > MOVED_RTOL
-        results.append(PropResult(
-            name=pr.name, touched_by_mover=bool(hit), moved=bool(moved),
-            displacement=float(moved_by), rotation_deg=float(math.degrees(a - a0)),
-            final_pose=(float(x), float(y), float(a)),
-        ))
+        results.append(
+            PropResult(
+                name=pr.name,
+                touched_by_mover=bool(hit),
+                moved=bool(moved),
+                displacement=float(moved_by),
+                rotation_deg=float(math.degrees(a - a0)),
+                final_pose=(float(x), float(y), float(a)),
+            )
+        )
     return tuple(results)

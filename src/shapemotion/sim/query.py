@@ -59,6 +59,7 @@ def _pose_setter(body: pymunk.Body):
         handle = body._body
         set_position, set_angle = lib.cpBodySetPosition, lib.cpBodySetAngle
     except (ImportError, AttributeError):  # pragma: no cover - another pymunk layout
+
         def place(x, y, th):
             body.position = (x, y)
             body.angle = th
@@ -123,8 +124,7 @@ class Querier:
             if not degenerate:
                 break
             e = eps * self.r_max[i]
-            found, degenerate = self._query(i, x + 0.5403 * e, y + 0.8415 * e,
-                                            th + 0.3 * eps, R)
+            found, degenerate = self._query(i, x + 0.5403 * e, y + 0.8415 * e, th + 0.3 * eps, R)
         if degenerate:  # pragma: no cover - never seen: count it as a touch
             for other in degenerate:
                 d, px, py, _, _ = found[other]
@@ -181,8 +181,7 @@ class Querier:
         pi = track_poses(self.tracks[i], s).tolist()
         others = []
         if len(self.tracks) > 1:
-            others = [(j, track_poses(t, s).tolist()) for j, t in enumerate(self.tracks)
-                      if j != i]
+            others = [(j, track_poses(t, s).tolist()) for j, t in enumerate(self.tracks) if j != i]
         out = []
         for k, (x, y, th) in enumerate(pi):
             for j, pj in others:

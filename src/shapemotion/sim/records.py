@@ -13,8 +13,15 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-__all__ = ["Clearance", "Contact", "MoverCollision", "PlaybackResult", "PropResult", "Scene",
-           "Track"]
+__all__ = [
+    "Clearance",
+    "Contact",
+    "MoverCollision",
+    "PlaybackResult",
+    "PropResult",
+    "Scene",
+    "Track",
+]
 
 
 @dataclass(frozen=True, eq=False)

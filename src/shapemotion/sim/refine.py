@@ -115,8 +115,9 @@ class MoverSearch:
             st = self._sorted()
             width = np.diff(self.points.s[: self.points.count][st.order])
             # anything not hit at either end: the worst pair moves by to_targets
-            split = ((st.unseen[:-1] + st.unseen[1:] - st.to_targets <= 0.0)
-                     & (st.to_targets > self.contact_tolerance))
+            split = (st.unseen[:-1] + st.unseen[1:] - st.to_targets <= 0.0) & (
+                st.to_targets > self.contact_tolerance
+            )
             split |= self._steps_near_hits(st)
             split &= width > MIN_STEP
             if not split.any():
@@ -178,8 +179,9 @@ class MoverSearch:
         halves = np.stack([tb(lo, hi) for tb in det.travel])
         left, right = halves[:, :m], halves[:, m:]
         # R >= δ/2 on both new steps; the old ends keep their (larger) radii
-        radius = np.maximum(0.5 * np.maximum(self.to_any(left), self.to_any(right))
-                            * (1.0 + 1e-6), 1e-12)
+        radius = np.maximum(
+            0.5 * np.maximum(self.to_any(left), self.to_any(right)) * (1.0 + 1e-6), 1e-12
+        )
         found = self.probe.evaluate(mid, radius)
         pts.grow(n + m)
         new = np.arange(n, n + m)

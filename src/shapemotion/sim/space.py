@@ -23,8 +23,17 @@ from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.query import NUDGE, turned
 from shapemotion.sim.records import Scene, Track
 
-__all__ = ["MOVER", "PROP", "STATIC", "add_props", "build", "build_space", "min_width",
-           "place_at_start", "prop_body"]
+__all__ = [
+    "MOVER",
+    "PROP",
+    "STATIC",
+    "add_props",
+    "build",
+    "build_space",
+    "min_width",
+    "place_at_start",
+    "prop_body",
+]
 
 #: Collision types of the physics space.
 MOVER, PROP, STATIC = 1, 2, 3
@@ -51,16 +60,26 @@ def _box_corners(box: model.Box, what: str) -> list[tuple[float, float]]:
         th = float(box.angle)
     except (TypeError, ValueError) as exc:
         raise InputError(f"{what}: bad Box {box!r}") from exc
-    if not (w > 0 and h > 0 and math.isfinite(w) and math.isfinite(h)
-            and math.isfinite(cx) and math.isfinite(cy) and math.isfinite(th)):
+    if not (
+        w > 0
+        and h > 0
+        and math.isfinite(w)
+        and math.isfinite(h)
+        and math.isfinite(cx)
+        and math.isfinite(cy)
+        and math.isfinite(th)
+    ):
         raise InputError(f"{what}: Box needs a finite size > 0, center and angle, got {box!r}")
     c, s = math.cos(th), math.sin(th)
-    return [(cx + c * u - s * v, cy + s * u + c * v)
-            for u, v in ((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2))]
+    return [
+        (cx + c * u - s * v, cy + s * u + c * v)
+        for u, v in ((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2))
+    ]
 
 
-def _static_shapes(ob: model.Obstacle, body: pymunk.Body
-                   ) -> tuple[list[pymunk.Shape], tuple[float, float, float, float]]:
+def _static_shapes(
+    ob: model.Obstacle, body: pymunk.Body
+) -> tuple[list[pymunk.Shape], tuple[float, float, float, float]]:
     """pymunk shapes of an obstacle and its bounding box ``(left, bottom, right, top)``."""
     sh = ob.shape
     what = f"obstacle {ob.name!r}"
@@ -89,12 +108,13 @@ def _static_shapes(ob: model.Obstacle, body: pymunk.Body
             raise InputError(f"{what}: {exc}") from exc
     xs = [q[0] for p in pieces for q in p]
     ys = [q[1] for p in pieces for q in p]
-    return ([pymunk.Poly(body, [tuple(q) for q in p]) for p in pieces],
-            (min(xs), min(ys), max(xs), max(ys)))
+    return (
+        [pymunk.Poly(body, [tuple(q) for q in p]) for p in pieces],
+        (min(xs), min(ys), max(xs), max(ys)),
+    )
 
 
-def prop_body(pr: model.Prop, nudge: float = 0.0
-              ) -> tuple[pymunk.Body, list[pymunk.Shape], float]:
+def prop_body(pr: model.Prop, nudge: float = 0.0) -> tuple[pymunk.Body, list[pymunk.Shape], float]:
     """A dynamic body at the prop's centroid, its shapes and its smallest width.
 
     The pieces are turned by ``nudge`` about the centroid (see
@@ -119,16 +139,22 @@ def prop_body(pr: model.Prop, nudge: float = 0.0
     for p in local:
         pa, pc, _ = polygon_moments(p)
         m_k = mass * pa / area
-        moment += pymunk.moment_for_poly(m_k, [tuple(q) for q in (p - pc).tolist()],
-                                         offset=(float(pc[0]), float(pc[1])))
+        moment += pymunk.moment_for_poly(
+            m_k, [tuple(q) for q in (p - pc).tolist()], offset=(float(pc[0]), float(pc[1]))
+        )
     body = pymunk.Body(mass, moment)
     body.position = (float(centroid[0]), float(centroid[1]))
     shapes = [pymunk.Poly(body, turned(p, nudge)) for p in local]
     return body, shapes, min(min_width(p) for p in local)
 
 
-def build_space(tracks: Sequence[Track], obstacles: Sequence[model.Obstacle] = (),
-                props: Sequence[model.Prop] = (), *, gravity=(0.0, 0.0)) -> Scene:
+def build_space(
+    tracks: Sequence[Track],
+    obstacles: Sequence[model.Obstacle] = (),
+    props: Sequence[model.Prop] = (),
+    *,
+    gravity=(0.0, 0.0),
+) -> Scene:
     """A pymunk space with static obstacles, kinematic movers (at s = 0) and props.
 
     Obstacles: Circle -> ``pymunk.Circle``, Segment -> ``pymunk.Segment`` (its
@@ -162,9 +188,11 @@ def _add_statics(space: pymunk.Space, obstacles, owner: dict):
     for k, ob in enumerate(obstacles):
         made, (x0, y0, x1, y1) = _static_shapes(ob, space.static_body)
         if len(statics) + len(made) > limit:
-            raise LimitError(f"scenario has more than {limit} static convex pieces; the limit "
-                             f"is {limit} (pymunk becomes unstable with very many static "
-                             f"shapes)")
+            raise LimitError(
+                f"scenario has more than {limit} static convex pieces; the limit "
+                f"is {limit} (pymunk becomes unstable with very many static "
+                f"shapes)"
+            )
         bb = [min(bb[0], x0), min(bb[1], y0), max(bb[2], x1), max(bb[3], y1)]
         for s in made:
             owner[s] = k
@@ -194,8 +222,15 @@ def build(tracks, checked, obstacles, props, gravity) -> Scene:
             owner[s] = n_obs + j
         space.add(body, *shapes)
         movers.append(body)
-    scene = Scene(space=space, movers=tuple(movers), props=(), owner=owner,
-                  n_obstacles=n_obs, static_pieces=n_static, static_bb=static_bb)
+    scene = Scene(
+        space=space,
+        movers=tuple(movers),
+        props=(),
+        owner=owner,
+        n_obstacles=n_obs,
+        static_pieces=n_static,
+        static_bb=static_bb,
+    )
     return add_props(scene, tracks, props) if props else scene
 
 

@@ -14,14 +14,32 @@ from collections.abc import Iterable, Mapping
 
 from shapemotion.errors import InputError
 
-__all__ = ["COLUMNS", "NUMBERS", "RANK_RTOL", "rank_rows", "rows_from_csv", "rows_to_csv",
-           "rows_to_markdown"]
+__all__ = [
+    "COLUMNS",
+    "NUMBERS",
+    "RANK_RTOL",
+    "rank_rows",
+    "rows_from_csv",
+    "rows_to_csv",
+    "rows_to_markdown",
+]
 
 #: The columns of a row and of ``compare.csv``, in order.
 COLUMNS = (
-    "mover", "e", "weights", "frame", "collided", "first_contact_s", "contact_fraction",
-    "max_depth", "min_clearance", "swept_area", "swept_overlap_area", "path_length",
-    "object_norm_length", "error",
+    "mover",
+    "e",
+    "weights",
+    "frame",
+    "collided",
+    "first_contact_s",
+    "contact_fraction",
+    "max_depth",
+    "min_clearance",
+    "swept_area",
+    "swept_overlap_area",
+    "path_length",
+    "object_norm_length",
+    "error",
 )
 #: The measured columns: None in a failed row.
 NUMBERS = COLUMNS[5:-1]
@@ -32,16 +50,16 @@ RANK_RTOL = 1e-9
 
 #: The ranking keys after the class: (column, direction, tolerance kind). "length"
 #: keys are known to the collision tolerance (the depth refinement stops there).
-_CLEAR_KEYS = (("swept_area", 1, "rel"), ("min_clearance", -1, "length"),
-               ("path_length", 1, "rel"))
-_HIT_KEYS = (("max_depth", 1, "length"), ("contact_fraction", 1, "rel"),
-             ("swept_area", 1, "rel"))
+_CLEAR_KEYS = (("swept_area", 1, "rel"), ("min_clearance", -1, "length"), ("path_length", 1, "rel"))
+_HIT_KEYS = (("max_depth", 1, "length"), ("contact_fraction", 1, "rel"), ("swept_area", 1, "rel"))
 
-RANKING = ("collision-free rows by swept area (ties: larger min clearance, then shorter path), "
-           "then colliding rows by max depth (ties: smaller contact fraction, then smaller "
-           "swept area), then failed rows; values within the tolerance rank as equal "
-           "(lengths within the collision tolerance, other values within a relative 1e-9) "
-           "and go to the next key; full ties keep their grid order")
+RANKING = (
+    "collision-free rows by swept area (ties: larger min clearance, then shorter path), "
+    "then colliding rows by max depth (ties: smaller contact fraction, then smaller "
+    "swept area), then failed rows; values within the tolerance rank as equal "
+    "(lengths within the collision tolerance, other values within a relative 1e-9) "
+    "and go to the next key; full ties keep their grid order"
+)
 
 
 def _csv_float(x) -> str:
@@ -59,18 +77,27 @@ def rows_to_csv(rows: Iterable[dict]) -> str:
     w.writerow(COLUMNS)
     for r in rows:
         collided = r["collided"]
-        w.writerow([
-            r["mover"], _csv_float(r["e"]), ",".join(_csv_float(x) for x in r["weights"]),
-            r["frame"], "" if collided is None else ("true" if collided else "false"),
-            *(_csv_float(r[c]) for c in NUMBERS), r["error"] or "",
-        ])
+        w.writerow(
+            [
+                r["mover"],
+                _csv_float(r["e"]),
+                ",".join(_csv_float(x) for x in r["weights"]),
+                r["frame"],
+                "" if collided is None else ("true" if collided else "false"),
+                *(_csv_float(r[c]) for c in NUMBERS),
+                r["error"] or "",
+            ]
+        )
     return buf.getvalue()
 
 
 def _parse_row(d: dict) -> dict:
-    row = {"mover": d["mover"], "e": float(d["e"]),
-           "weights": tuple(float(x) for x in d["weights"].split(",")),
-           "frame": d["frame"]}
+    row = {
+        "mover": d["mover"],
+        "e": float(d["e"]),
+        "weights": tuple(float(x) for x in d["weights"].split(",")),
+        "frame": d["frame"],
+    }
     if d["collided"] not in ("true", "false", ""):
         raise InputError(f"collided: expected true, false or nothing, got {d['collided']!r}")
     row["collided"] = None if d["collided"] == "" else d["collided"] == "true"
@@ -91,8 +118,10 @@ def rows_from_csv(text: str) -> list[dict]:
     reader = csv.reader(io.StringIO(text))
     header = next(reader, None)
     if header is None or tuple(header) != COLUMNS:
-        raise InputError(f"expected the header {','.join(COLUMNS)}, got "
-                         f"{','.join(header) if header else 'nothing'}")
+        raise InputError(
+            f"expected the header {','.join(COLUMNS)}, got "
+            f"{','.join(header) if header else 'nothing'}"
+        )
     rows = []
     for line, rec in enumerate(reader, start=2):
         if not rec:
@@ -118,8 +147,11 @@ def _value(row: dict, column: str, sign: int) -> float:
 
 def _tolerance(row: dict, kind: str, value: float, length_tol) -> float:
     if kind == "length":
-        tol = length_tol.get(row["mover"], 0.0) if isinstance(length_tol, Mapping) \
+        tol = (
+            length_tol.get(row["mover"], 0.0)
+            if isinstance(length_tol, Mapping)
             else float(length_tol)
+        )
         return max(tol, RANK_RTOL * abs(value))
     return RANK_RTOL * abs(value)
 
@@ -137,11 +169,12 @@ def _rank(items: list, keys, length_tol) -> list:
     out, k = [], 0
     while k < len(ordered):
         start = _value(ordered[k][1], column, sign)
-        tol = _tolerance(ordered[k][1], kind, start, length_tol) if math.isfinite(start) \
-            else 0.0
+        tol = _tolerance(ordered[k][1], kind, start, length_tol) if math.isfinite(start) else 0.0
         j = k + 1
-        while j < len(ordered) and (_value(ordered[j][1], column, sign) - start <= tol
-                                    or _value(ordered[j][1], column, sign) == start):
+        while j < len(ordered) and (
+            _value(ordered[j][1], column, sign) - start <= tol
+            or _value(ordered[j][1], column, sign) == start
+        ):
             j += 1
         out += _rank(ordered[k:j], keys[1:], length_tol)
         k = j
@@ -178,8 +211,11 @@ def rank_rows(rows: Iterable[dict], *, tolerance: float | Mapping[str, float] = 
     groups: dict[int, list] = {0: [], 1: [], 2: []}
     for i, r in enumerate(rows):
         groups[2 if failed(r) else (1 if r["collided"] else 0)].append((i, r))
-    ranked = (_rank(groups[0], _CLEAR_KEYS, tolerance) + _rank(groups[1], _HIT_KEYS, tolerance)
-              + sorted(groups[2], key=lambda it: it[0]))
+    ranked = (
+        _rank(groups[0], _CLEAR_KEYS, tolerance)
+        + _rank(groups[1], _HIT_KEYS, tolerance)
+        + sorted(groups[2], key=lambda it: it[0])
+    )
     return [r for _, r in ranked]
 
 
@@ -193,8 +229,7 @@ def _md(x, digits: int = 6) -> str:
     return f"{float(x):.{digits}g}"
 
 
-def rows_to_markdown(rows: Iterable[dict], *,
-                     tolerance: float | Mapping[str, float] = 0.0) -> str:
+def rows_to_markdown(rows: Iterable[dict], *, tolerance: float | Mapping[str, float] = 0.0) -> str:
     """A ranked Markdown table (see :func:`rank_rows`), then the failed rows' errors."""
     ranked = rank_rows(rows, tolerance=tolerance)
     lines = [

@@ -62,8 +62,12 @@ def _no_duplicates(values, what: str) -> None:
 
 def _axes_from(scenario: Scenario, e, weights, frames, mover):
     """Each axis and the name it came by: the argument, else the ``[study]`` table."""
-    axes = {"e": (_as_tuple(e), "e"), "weights": (_as_tuple(weights), "weights"),
-            "frames": (_as_tuple(frames), "frames"), "mover": (mover, "mover")}
+    axes = {
+        "e": (_as_tuple(e), "e"),
+        "weights": (_as_tuple(weights), "weights"),
+        "frames": (_as_tuple(frames), "frames"),
+        "mover": (mover, "mover"),
+    }
     ws = axes["weights"][0]
     if ws is not None and ws and not isinstance(ws[0], Sequence):
         axes["weights"] = ((ws,), "weights")  # one weight set given flat
@@ -81,9 +85,11 @@ def _varied_mover(scenario: Scenario, mv: str | None, m_src: str):
     names = [m.name for m in scenario.movers]
     if mv is None:
         if len(names) > 1:
-            raise InputError(f"mover: required: the scenario has several movers "
-                             f"({', '.join(names)}); name the one to vary (as [study].mover "
-                             "does)")
+            raise InputError(
+                f"mover: required: the scenario has several movers "
+                f"({', '.join(names)}); name the one to vary (as [study].mover "
+                "does)"
+            )
         return scenario.movers[0]
     if mv not in names:
         raise InputError(f"{m_src}: no mover named {mv!r} (movers: {', '.join(names)})")
@@ -97,16 +103,19 @@ def _check_weight_sets(ws, w_src: str, mover) -> tuple:
         if isinstance(w, str | bytes) or not isinstance(w, Sequence):
             raise InputError(f"{path}: must be a list of weights, got {w!r}")
         if len(w) != len(mover.poses):
-            raise InputError(f"{path}: mover {mover.name!r} has {len(mover.poses)} control "
-                             f"poses, got {len(w)} weights")
+            raise InputError(
+                f"{path}: mover {mover.name!r} has {len(mover.poses)} control "
+                f"poses, got {len(w)} weights"
+            )
         rows.append(tuple(float(x) for x in check_weights(w, len(w), path)))
     out = tuple(rows)
     _no_duplicates(out, w_src)
     return out
 
 
-def grid_points(scenario: Scenario, *, e=None, weights=None, frames=None,
-                mover: str | None = None) -> list[GridPoint]:
+def grid_points(
+    scenario: Scenario, *, e=None, weights=None, frames=None, mover: str | None = None
+) -> list[GridPoint]:
     """The cartesian product of the study's e values, weight sets and frames.
 
     Each argument left as None (or empty) comes from the scenario's ``[study]``
@@ -165,10 +174,13 @@ def grid_points(scenario: Scenario, *, e=None, weights=None, frames=None,
     count = len(es or (None,)) * len(ws or (None,)) * len(fs or (None,))
     limit = LIMITS["study_points"]
     if count > limit:
-        raise LimitError(f"{e_src}/{w_src}/{f_src}: the grid has {count} points, more than "
-                         f"the limit of {limit}")
-    return [GridPoint(mover=varied.name, e=ev, weights=wv, frame=fv)
-            for ev, wv, fv in itertools.product(es or (None,), ws or (None,), fs or (None,))]
+        raise LimitError(
+            f"{e_src}/{w_src}/{f_src}: the grid has {count} points, more than the limit of {limit}"
+        )
+    return [
+        GridPoint(mover=varied.name, e=ev, weights=wv, frame=fv)
+        for ev, wv, fv in itertools.product(es or (None,), ws or (None,), fs or (None,))
+    ]
 
 
 def point_movers(scenario: Scenario, point: GridPoint) -> list[str]:
@@ -180,8 +192,10 @@ def base_e(scenario: Scenario) -> dict[str, float]:
     """Each mover's e without overrides (its own, else its body's)."""
     from shapemotion.pipeline import prepare_mover
 
-    return {m.name: float(prepare_mover(m).motion.e) if m.e is None else float(m.e)
-            for m in scenario.movers}
+    return {
+        m.name: float(prepare_mover(m).motion.e) if m.e is None else float(m.e)
+        for m in scenario.movers
+    }
 
 
 def point_keys(scenario: Scenario, point: GridPoint, e_of) -> list[tuple]:
@@ -202,8 +216,7 @@ def point_keys(scenario: Scenario, point: GridPoint, e_of) -> list[tuple]:
 
 def row_key(row: dict) -> tuple:
     """A row's identity in its study: (mover, e, weights, frame)."""
-    return (row["mover"], float(row["e"]), tuple(float(x) for x in row["weights"]),
-            row["frame"])
+    return (row["mover"], float(row["e"]), tuple(float(x) for x in row["weights"]), row["frame"])
 
 
 class Lazy:

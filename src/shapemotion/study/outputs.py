@@ -23,8 +23,16 @@ from shapemotion.study.formats import (
 from shapemotion.study.grid import GridPoint, grid_points, point_movers
 from shapemotion.study.run import StudyResult, run_study
 
-__all__ = ["CSV_NAME", "JSON_NAME", "MD_NAME", "PNG_NAME", "compare", "compare_outputs",
-           "fingerprint", "length_tolerances"]
+__all__ = [
+    "CSV_NAME",
+    "JSON_NAME",
+    "MD_NAME",
+    "PNG_NAME",
+    "compare",
+    "compare_outputs",
+    "fingerprint",
+    "length_tolerances",
+]
 
 CSV_NAME, JSON_NAME, MD_NAME, PNG_NAME = "compare.csv", "compare.json", "compare.md", "compare.png"
 
@@ -55,10 +63,12 @@ def _axes(points: Sequence[GridPoint]) -> dict:
                 out.append(v)
         return out
 
-    return {"mover": points[0].mover if points else None,
-            "e": uniq(p.e for p in points),
-            "weights": [list(w) for w in uniq(p.weights for p in points)],
-            "frames": uniq(p.frame for p in points)}
+    return {
+        "mover": points[0].mover if points else None,
+        "e": uniq(p.e for p in points),
+        "weights": [list(w) for w in uniq(p.weights for p in points)],
+        "frames": uniq(p.frame for p in points),
+    }
 
 
 def _json_text(scenario, result, points, expected, order) -> str:
@@ -85,20 +95,31 @@ def _markdown(scenario, result, expected, tolerance) -> str:
     head = [f"# Comparison: {scenario.name}", ""]
     if scenario.description:
         head += [scenario.description, ""]
-    head += [f"{len(rows)} rows: {clear} collision-free, {len(ok) - clear} colliding, "
-             f"{len(rows) - len(ok)} failed. shapemotion {__version__}, source "
-             f"`{scenario.source}`.", ""]
+    head += [
+        f"{len(rows)} rows: {clear} collision-free, {len(ok) - clear} colliding, "
+        f"{len(rows) - len(ok)} failed. shapemotion {__version__}, source "
+        f"`{scenario.source}`.",
+        "",
+    ]
     if result.interrupted:
         missing = f" ({expected - len(rows)} of {expected} rows missing)" if expected else ""
-        head += [f"**Interrupted**: only the finished rows are listed{missing}; "
-                 "run again with `--resume` to complete them.", ""]
+        head += [
+            f"**Interrupted**: only the finished rows are listed{missing}; "
+            "run again with `--resume` to complete them.",
+            "",
+        ]
     head += [f"Ranked: {RANKING}.", ""]
     return "\n".join(head) + "\n" + rows_to_markdown(rows, tolerance=tolerance)
 
 
-def compare_outputs(scenario: Scenario, result: StudyResult, *, out,
-                    points: Sequence[GridPoint] | None = None,
-                    png: bool = True) -> dict[Path, str | bytes]:
+def compare_outputs(
+    scenario: Scenario,
+    result: StudyResult,
+    *,
+    out,
+    points: Sequence[GridPoint] | None = None,
+    png: bool = True,
+) -> dict[Path, str | bytes]:
     """``{path: data}`` for compare.csv, compare.json, compare.md and compare.png in ``out``.
 
     ``png=False`` leaves the plot out (it needs :mod:`shapemotion.render`).
@@ -135,6 +156,7 @@ def _refuse_other_study(scenario: Scenario, json_path: Path, csv_path: Path, mov
             "(or of shapemotion); remove it or leave out --resume"
         )
     if len(scenario.movers) > 1 and old_print is not None and old_mover != mover:
+
         def said(m):
             return "every mover" if m is None else f"mover {m}"
 
@@ -164,10 +186,20 @@ def _resume_rows(scenario: Scenario, out: Path, mover: str | None) -> list[dict]
         raise InputError(f"resume: {csv_path}: {exc}") from exc
 
 
-def compare(scenario: Scenario, *, out, e=None, weights=None, frames=None,
-            mover: str | None = None, workers: int | None = None, dask=None,
-            resume: bool = False, progress: bool | None = None,
-            png: bool = True) -> StudyResult:
+def compare(
+    scenario: Scenario,
+    *,
+    out,
+    e=None,
+    weights=None,
+    frames=None,
+    mover: str | None = None,
+    workers: int | None = None,
+    dask=None,
+    resume: bool = False,
+    progress: bool | None = None,
+    png: bool = True,
+) -> StudyResult:
     """Build the grid, run it (resuming from ``out/compare.csv`` if asked) and write
     compare.csv, .json, .md and .png to ``out`` as one set.
 
@@ -192,8 +224,9 @@ def compare(scenario: Scenario, *, out, e=None, weights=None, frames=None,
     varied = points[0].mover if points else mover
     done = _resume_rows(scenario, out, varied) if resume else []
     with executors.stop_signals() as guard:
-        result = run_study(scenario, points, workers=workers, dask=dask, progress=progress,
-                           skip=done)
+        result = run_study(
+            scenario, points, workers=workers, dask=dask, progress=progress, skip=done
+        )
         with guard.deferred():
             write_outputs(compare_outputs(scenario, result, out=out, points=points, png=png))
     if result.signal is None and guard.signum is not None:
@@ -210,9 +243,22 @@ def _compare_png(scenario: Scenario, result: StudyResult) -> bytes:
     def label(weights) -> str:  # the weight set as compare.png labels it
         return ",".join(f"{float(w):g}" for w in weights)
 
-    points = [render.StudyPoint(r["mover"], float(r["e"]), label(r["weights"]),
-                                str(r["frame"]), r["collided"], r["min_clearance"],
-                                r["swept_area"]) for r in result.rows]
-    traces = [render.MotionTrace(p["mover"], float(p["e"]), label(p["weights"]),
-                                 bool(p["collided"]), p["xy"]) for p in result.paths]
+    points = [
+        render.StudyPoint(
+            r["mover"],
+            float(r["e"]),
+            label(r["weights"]),
+            str(r["frame"]),
+            r["collided"],
+            r["min_clearance"],
+            r["swept_area"],
+        )
+        for r in result.rows
+    ]
+    traces = [
+        render.MotionTrace(
+            p["mover"], float(p["e"]), label(p["weights"]), bool(p["collided"]), p["xy"]
+        )
+        for p in result.paths
+    ]
     return render.compare_png(points, traces, scenario)

@@ -82,8 +82,13 @@ def row_from_result(mr) -> dict:
 
 
 def _path(row: dict, xy) -> dict:
-    return {"mover": row["mover"], "e": row["e"], "weights": row["weights"],
-            "collided": row["collided"], "xy": np.asarray(xy, dtype=np.float64)}
+    return {
+        "mover": row["mover"],
+        "e": row["e"],
+        "weights": row["weights"],
+        "collided": row["collided"],
+        "xy": np.asarray(xy, dtype=np.float64),
+    }
 
 
 def evaluate_point(scenario: Scenario, point: GridPoint) -> PointResult:
@@ -139,8 +144,9 @@ def progress_bar(total: int, enabled):
 
 def _gather(scenario, points, todo, results, workers, dask, progress) -> None:
     """Run ``points[i]`` for i in ``todo`` into ``results`` as they finish."""
-    jobs = executors.run_unordered(evaluate_point, [points[i] for i in todo], shared=scenario,
-                                   workers=workers, dask=dask)
+    jobs = executors.run_unordered(
+        evaluate_point, [points[i] for i in todo], shared=scenario, workers=workers, dask=dask
+    )
     bar = None
     try:
         with contextlib.closing(jobs):
@@ -155,8 +161,15 @@ def _gather(scenario, points, todo, results, workers, dask, progress) -> None:
             bar.close()
 
 
-def run_study(scenario: Scenario, points: Iterable[GridPoint], *, workers: int | None = None,
-              dask=None, progress: bool | None = None, skip: Iterable[dict] = ()) -> StudyResult:
+def run_study(
+    scenario: Scenario,
+    points: Iterable[GridPoint],
+    *,
+    workers: int | None = None,
+    dask=None,
+    progress: bool | None = None,
+    skip: Iterable[dict] = (),
+) -> StudyResult:
     """Run grid points and gather their rows in grid order.
 
     Parameters
@@ -209,6 +222,4 @@ def run_study(scenario: Scenario, points: Iterable[GridPoint], *, workers: int |
             old = [done[k] for k in keys[i]]
             rows += old
             paths += motion_paths(scenario, point, old)
-    return StudyResult(rows=rows, paths=paths, interrupted=stopped is not None,
-                       signal=stopped)
-
+    return StudyResult(rows=rows, paths=paths, interrupted=stopped is not None, signal=stopped)
