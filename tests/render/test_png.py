@@ -123,3 +123,22 @@ def test_touched_thin_wall_gets_a_wide_vermillion_edge():
     assert np.allclose(edges[0][:3], (213 / 255, 94 / 255, 0), atol=0.01)  # hit: vermillion
     assert widths[0] >= 2.0 and widths[1] < widths[0]
     assert not np.allclose(edges[1][:3], edges[0][:3])
+
+
+def test_thin_wall_contact_marker_is_drawn_on_the_wall():
+    # Issue 12: the marker of thin-wall.toml's contact was drawn 0.27 to the right of
+    # the 0.01-thick wall (x in [5.945, 5.955]). The drawn marker must sit on the wall.
+    from conftest import SCENARIOS
+
+    from shapemotion.render.png import build_figure
+    from shapemotion.scenario import load_scenario
+
+    res = run_scenario(load_scenario(SCENARIOS / "thin-wall.toml"), measures=False)
+    fig = build_figure(res)
+    ax = fig.axes[0]
+    marks = [a for a in ax.collections + ax.lines if a.get_label() == "contact points"]
+    assert len(marks) == 1
+    art = marks[0]
+    xy = np.asarray(art.get_offsets() if hasattr(art, "get_offsets") else art.get_xydata())
+    assert xy.shape[0] >= 1
+    assert np.all((xy[:, 0] >= 5.945 - 1e-9) & (xy[:, 0] <= 5.955 + 1e-9))
