@@ -129,7 +129,6 @@ def test_thin_wall_contact_marker_is_drawn_on_the_wall():
     # Issue 12: the marker of thin-wall.toml's contact was drawn 0.27 to the right of
     # the 0.01-thick wall (x in [5.945, 5.955]). The drawn marker must sit on the wall.
     from conftest import SCENARIOS
-
     from shapemotion.render.png import build_figure
     from shapemotion.scenario import load_scenario
 
