@@ -25,7 +25,7 @@ import numpy as np
 
 from shapemotion import sim
 from shapemotion.motion.enclosure import CasteljauEnclosure, step_travel
-from shapemotion.motion.kind_enclosure import motion_enclosure, speed_bound
+from shapemotion.motion.kind_enclosure import speed_bound
 from shapemotion.pipeline import prepare_mover
 from shapemotion.scenario import load_scenario
 
@@ -61,7 +61,7 @@ def main():
         for mover in sc.movers:
             p = prepare_mover(mover)
             m = p.motion
-            enc = CasteljauEnclosure(m.control, e=m.e, weights=m.weights, frame=m.frame)
+            enc = m.enclosure  # the proven enclosure of the mover's kind and frame
             s = np.linspace(0.0, 1.0, m.samples)
             true = true_travel(enc, s, p.body.r_max)
             row = []
@@ -79,9 +79,7 @@ def main():
                 per_step[k].append(statistics.median(times) / (len(s) - 1))
                 row.append(float(r.max()))
             # what detection uses: the pipeline's speed bound on the first grid
-            senc = motion_enclosure(
-                getattr(m, "kind", "bezier"), m.control, e=m.e, weights=m.weights, frame=m.frame
-            )
+            senc = m.enclosure
             track = sim.Track(
                 p.name,
                 p.body.pieces,

@@ -24,6 +24,8 @@ def test_a_bug_inside_run_is_an_internal_error_exit_3(monkeypatch, capsys):
     def broken(*args, **kw):
         raise ValueError("operands could not be broadcast together with shapes (3,) (4,)")
 
+    # pipeline._run is private: it is where run_scenario does its work, so a bug injected
+    # there is a bug inside a run, past every input check.
     monkeypatch.setattr(pipeline, "_run", broken)
     assert main(["run", POST]) == 3
     err = _one_error_line(capsys.readouterr().err)

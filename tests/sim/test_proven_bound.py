@@ -53,9 +53,13 @@ def test_travel_bound_covers_any_step_of_the_grid_or_across_it(kind, a, width, s
     b = min(a + width, 1.0)
     got = float(tb(np.array([a]), np.array([b]))[0])
     assert got >= dense_travel(t, a, b, R_SQ)
-    # and the first grid's own steps are what path_bound proves directly
+    # the first grid's own steps are never looser than what path_bound proves directly
+    # (loose steps are split into pieces with their own bounds), and still bound the
+    # travel of each step
     direct = bound.path_bound(t, grid[:-1], grid[1:], R_SQ)
-    assert np.allclose(tb.steps, direct, rtol=1e-12)
+    assert np.all(tb.steps <= direct * (1 + 1e-12))
+    k = int(np.argmax(tb.steps))
+    assert tb.steps[k] >= dense_travel(t, grid[k], grid[k + 1], R_SQ)
 
 
 def test_a_fine_grid_asks_for_at_most_max_groups_enclosures():
@@ -134,3 +138,30 @@ def test_step_travel_is_the_proven_bound_on_any_grid():
     st_ = bound.step_travel(t, s)
     for k in range(6):
         assert st_[k] >= dense_travel(t, s[k], s[k + 1], R_SQ)
+
+
+def test_loose_steps_are_split_until_the_bound_is_tight():
+    # u-turn-frames turns 180° in frame "pair", whose enclosure is loose on wide steps
+    # (over 200x the travel on one default step). The first grid's bound must stay a
+    # bound on every step and come within 1.5x of the densely measured travel.
+    from conftest import SCENARIOS
+    from shapemotion.pipeline import prepare_mover
+    from shapemotion.scenario import load_scenario
+
+    p = prepare_mover(load_scenario(SCENARIOS / "u-turn-frames.toml").movers[0])
+    m = p.motion
+    enc = m.enclosure
+    track = pb.Track(
+        p.name,
+        p.body.pieces,
+        p.body.r_max,
+        m.poses_at,
+        m.samples,
+        1e-3,
+        speed_bound=lambda a, b, r: speed_bound(enc, a, b, r),
+    )
+    grid = np.linspace(0.0, 1.0, m.samples)
+    tb = bound.TravelBound(track, grid, p.body.r_max)
+    for k in range(0, m.samples - 1, 7):
+        true = dense_travel(track, grid[k], grid[k + 1], p.body.r_max, 400)
+        assert true <= tb.steps[k] <= 1.5 * true + 1e-12

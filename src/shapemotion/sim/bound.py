@@ -122,6 +122,40 @@ def _grouped_speed(track: Track, grid: np.ndarray, r_max: float) -> np.ndarray:
     return np.repeat(speed, last - first)
 
 
+#: A first-grid step whose proven travel exceeds this many times its chord (a lower
+#: bound on the travel, |Δd| + r_max·|Δθ|) is split into TIGHTEN_PIECES pieces, each with
+#: its own proven speed, at most TIGHTEN_ROUNDS times: wide steps of a fast-turning
+#: motion (frame "pair") would otherwise be bounded far above their travel.
+TIGHTEN_RATIO = 1.25
+TIGHTEN_PIECES = 4
+TIGHTEN_ROUNDS = 2
+
+
+def _tightened(track: Track, grid: np.ndarray, speed: np.ndarray, r_max: float):
+    """``(grid, speed)`` with loose steps split (see :data:`TIGHTEN_RATIO`).
+
+    Splitting keeps the bound proven: every piece is bounded by its own supremum.
+    """
+    for _ in range(TIGHTEN_ROUNDS):
+        full = np.diff(grid) * speed
+        chord = chord_travel(track_poses(track, grid), r_max)
+        loose = (full > TIGHTEN_RATIO * chord) & (full > 1e-12 * float(full.sum()))
+        if not loose.any():
+            break
+        a, b = grid[:-1][loose], grid[1:][loose]
+        cuts = a[:, None] + (b - a)[:, None] * (np.arange(1, TIGHTEN_PIECES) / TIGHTEN_PIECES)
+        new = np.unique(np.concatenate([grid, cuts.ravel()]))
+        keep = np.searchsorted(grid, new[:-1], side="right") - 1  # step of grid holding each
+        fresh = loose[keep]
+        pieces = np.asarray(
+            track.speed_bound(new[:-1][fresh], new[1:][fresh], r_max), dtype=np.float64
+        )
+        speed = speed[keep].copy()
+        speed[fresh] = pieces
+        grid = new
+    return grid, speed
+
+
 class TravelBound:
     """Travel bounds of one track over any steps, from one pass over a first grid.
 
@@ -147,13 +181,19 @@ class TravelBound:
         if not self.proven:
             self.steps = path_bound(track, self.grid[:-1], self.grid[1:], self.r_max)
             return
-        self.speed = _grouped_speed(track, self.grid, self.r_max)
+        first = self.grid
+        self.grid, self.speed = _tightened(
+            track, first, _grouped_speed(track, first, self.r_max), self.r_max
+        )
         full = np.diff(self.grid) * self.speed
-        self.steps = full * (1.0 + _ROUND)  # what path_bound gives on the grid
         self._cum = np.concatenate([[0.0], np.cumsum(full)])
         # |computed − exact| of a partial sum of n >= 0 terms is below n·2^-53 of the
         # total (Higham, Thm 4.8 form); a difference of two such sums, twice that.
         self._cum_err = 4.0 * len(full) * 2.0**-53 * float(self._cum[-1])
+        if len(self.grid) == len(first):
+            self.steps = full * (1.0 + _ROUND)  # what path_bound gives on the grid
+        else:  # each first-grid step: the sum over its pieces
+            self.steps = self(first[:-1], first[1:])
 
     def __call__(self, a, b) -> np.ndarray:
         """Bound on the travel over each step ``[a[k], b[k]]`` inside the grid, shape (M,)."""
