@@ -17,10 +17,12 @@ import numpy as np
 
 from shapemotion.errors import InputError
 from shapemotion.model import DEFAULTS, LIMITS, OBJECTIVES, Optimize, Scenario, VaryPose
+from shapemotion.scenario.fields import VARY_POSE_RE
 
 __all__ = ["Problem", "Variable", "check_weight_range", "parse_vary", "problem_from"]
 
-_POSE_KEY = re.compile(r"poses\[(0|[1-9][0-9]{0,5})\]\.(x|y|theta)")
+# the file format's poses[i] grammar, with the component: one definition of an index
+_POSE_KEY = re.compile(VARY_POSE_RE.pattern + r"\.(x|y|theta)")
 _COMPONENT = {"x": 0, "y": 1, "theta": 2}
 
 

@@ -13,10 +13,10 @@ colour can be found in the GIF by its exact RGB value.
 from __future__ import annotations
 
 import math
-import sys
 
 import numpy as np
 
+from shapemotion._progress import progress_bar
 from shapemotion.errors import InputError
 from shapemotion.model import LIMITS
 from shapemotion.render import gif_legend
@@ -253,7 +253,7 @@ def _encode(anim: Animation, delays_cs: np.ndarray, progress) -> bytes:
     w, h = anim.size
     chunk = np.empty((min(frames, GIF_CHUNK), h, w), dtype=np.uint8)
     parts: list[bytes] = []
-    bar = _progress_bar(progress, frames)
+    bar = progress_bar(frames, progress, desc="render", unit="frame", leave=False)
     try:
         for k in range(frames):
             chunk[k % GIF_CHUNK] = anim.frame(k)
@@ -318,21 +318,3 @@ def join_gifs(parts: list[bytes]) -> bytes:
     out.extend(gif_split(p)[1] for p in parts[1:])
     out.append(b"\x3b")
     return b"".join(out)
-
-
-class _NoBar:
-    def update(self, n: int = 1) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress_bar(progress, total: int):
-    if progress is None:
-        progress = bool(getattr(sys.stderr, "isatty", lambda: False)())
-    if not progress:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="render", unit="frame", leave=False, file=sys.stderr)

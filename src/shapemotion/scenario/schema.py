@@ -14,6 +14,7 @@ import re
 
 from shapemotion.model import BODY_TYPES, LIMITS, OBSTACLE_TYPES, PROP_TYPES
 from shapemotion.scenario import keys
+from shapemotion.scenario.fields import VARY_POSE_RE
 
 __all__ = ["keys_table", "render_docs", "scenario_schema", "schema_json"]
 
@@ -43,7 +44,7 @@ def _defs() -> dict:
     pair = keys.array(n, 2, 2)
     vary = _object((), minProperties=1)
     vary["properties"] = {k.name: k.value_schema() for k in keys.VARY if k.name[0] != '"'}
-    vary["patternProperties"] = {r"^poses\[(0|[1-9][0-9]{0,5})\]$": {"$ref": "#/$defs/vary_pose"}}
+    vary["patternProperties"] = {f"^{VARY_POSE_RE.pattern}$": {"$ref": "#/$defs/vary_pose"}}
     return {
         "point": pair | {"description": "[x, y]"},
         "range": pair | {"description": "[lo, hi], lo < hi"},
