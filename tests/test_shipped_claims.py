@@ -27,7 +27,7 @@ def _run(poses=None, weights=None, e=None):
         (None, None, None, -0.70, 27.21),  # as given: it hits the upper post
         ((10.0, 2.0, 20 * DEG), None, None, 0.109, 20.77),
         ((10.0, 2.0, 20 * DEG), None, 1.0, 0.173, 16.11),
-        ((10.0, 2.6, 25.6 * DEG), (1.0, 0.84, 1.35), 0.98, 0.093, 15.89),
+        ((10.0, 1.93, 19.2 * DEG), (1.0, 0.61, 0.358), 0.989, 0.206, 16.16),
     ],
 )
 def test_two_posts_comment_is_true(middle, weights, e, clearance, area):
