@@ -97,18 +97,7 @@ def _lsq(prob, lay, ctrl, w, s, tol=_TOL):
     lo, hi = lay.bounds()
     z0 = np.clip(z0, lo, hi)
     fun, jac = _residual_fns(prob, lay, ctrl, w, s)
-    res = least_squares(
-        fun,
-        z0,
-        jac=jac if prob.jacobian == "exact" else "2-point",
-        bounds=(lo, hi),
-        method="trf",
-        x_scale="jac",
-        ftol=tol,
-        xtol=tol,
-        gtol=tol,
-        max_nfev=100 + 10 * z0.size,
-    )
+    res = _least_squares(prob, fun, jac, z0, lo, hi, tol)
     c, ww = lay.unpack(res.x, ctrl, w)
     return c, ww, s, int(res.nfev)
 
@@ -264,20 +253,26 @@ def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool, start=None):
     fun, jac, best = _reduced_fns(prob, lay, ctrl, w, s)
     z0 = lay.pack(ctrl, w)
     lo, hi = lay.bounds()
-    res = least_squares(
+    res = _least_squares(prob, fun, jac, z0, lo, hi, _TOL)
+    c2, w2 = lay.unpack(res.x, ctrl, w)
+    s2 = project(prob, c2, w2, best["s"], lay.moving)
+    if objective(prob, c2, w2, s2) <= obj:
+        ctrl, w, s = c2, w2, s2
+    return ctrl, w, s, nfev + int(res.nfev)
+
+
+def _least_squares(prob, fun, jac, z0, lo, hi, tol):
+    """scipy's trust-region least squares as every fit here calls it: the exact
+    Jacobian unless the problem asks for scipy's 2-point differences."""
+    return least_squares(
         fun,
         z0,
         jac=jac if prob.jacobian == "exact" else "2-point",
         bounds=(lo, hi),
         method="trf",
         x_scale="jac",
-        ftol=_TOL,
-        xtol=_TOL,
-        gtol=_TOL,
+        ftol=tol,
+        xtol=tol,
+        gtol=tol,
         max_nfev=100 + 10 * z0.size,
     )
-    c2, w2 = lay.unpack(res.x, ctrl, w)
-    s2 = project(prob, c2, w2, best["s"], lay.moving)
-    if objective(prob, c2, w2, s2) <= obj:
-        ctrl, w, s = c2, w2, s2
-    return ctrl, w, s, nfev + int(res.nfev)

@@ -128,18 +128,7 @@ class MotionEnclosure:
         knots=None,
         tangents=None,
     ):
-        # The motion function checks every argument (and raises its own errors).
-        motion_poses(
-            kind,
-            control,
-            [0.0],
-            e=e,
-            weights=weights,
-            frame=frame,
-            degree=degree,
-            knots=knots,
-            tangents=tangents,
-        )
+        _check_arguments(kind, control, e, weights, frame, degree, knots, tangents)
         self.kind, self.frame, self.e = kind, frame, check_e(e)
         self.control = np.asarray(control, dtype=np.float64)
         self.tangents, self.knots_given = tangents, knots
@@ -323,6 +312,21 @@ def _expand(first: np.ndarray, last: np.ndarray):
     return step, k
 
 
+def _check_arguments(kind, control, e, weights, frame, degree, knots, tangents) -> None:
+    """Refuse what the motion function of ``kind`` refuses, with its messages."""
+    motion_poses(
+        kind,
+        control,
+        [0.0],
+        e=e,
+        weights=weights,
+        frame=frame,
+        degree=degree,
+        knots=knots,
+        tangents=tangents,
+    )
+
+
 def motion_enclosure(
     kind: str,
     control,
@@ -352,17 +356,7 @@ def motion_enclosure(
         raise InputError(f"kind: must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
     if kind == "bezier" and frame in ("start", "world"):
         if degree != 3 or knots is not None or tangents is not None:
-            motion_poses(
-                kind,
-                control,
-                [0.0],
-                e=e,
-                weights=weights,
-                frame=frame,
-                degree=degree,
-                knots=knots,
-                tangents=tangents,
-            )  # names the argument
+            _check_arguments(kind, control, e, weights, frame, degree, knots, tangents)
         enc = CasteljauEnclosure(control, e=e, weights=weights, frame=frame)
         enc.breaks = np.zeros(0)
         return enc
