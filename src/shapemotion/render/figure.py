@@ -97,10 +97,43 @@ def wrap_to(fig, text: str, fontsize: float, width_frac: float = 0.96) -> str:
 
 
 def title(ax, text: str, fontsize: float | None = None, width_frac: float = 0.96) -> None:
-    """An axes title wrapped to ``width_frac`` of the figure's width."""
+    """An axes title wrapped to ``width_frac`` of the figure's width.
+
+    The text and size are kept on the axes, so :func:`keep_titles_inside` can wrap it
+    narrower once the layout is known.
+    """
     fig = ax.figure
     size = (fontsize or TITLE_PT) * text_scale(fig, fontsize or TITLE_PT)
     ax.set_title(wrap_to(fig, text, size, width_frac), fontsize=size)
+    ax._shapemotion_title = (text, size, width_frac)
+
+
+def keep_titles_inside(fig, relayout) -> None:
+    """Wrap narrower any title that the final layout pushed out of the canvas.
+
+    A title is centred on its axes, which the layout may move off the figure's centre
+    (and font metrics differ a little between matplotlib releases). ``relayout()``
+    redoes the layout after a title changes.
+    """
+    for _ in range(4):
+        fig.draw_without_rendering()
+        renderer = fig.canvas.get_renderer()
+        moved = False
+        for ax in fig.axes:
+            kept = getattr(ax, "_shapemotion_title", None)
+            if kept is None:
+                continue
+            text, size, frac = kept
+            bb = ax.title.get_window_extent(renderer)
+            over = max(0.0, -bb.x0, bb.x1 - fig.bbox.width)
+            if over > 0.0:
+                frac -= 2.0 * over / fig.bbox.width + 0.01
+                ax.set_title(wrap_to(fig, text, size, frac), fontsize=size)
+                ax._shapemotion_title = (text, size, frac)
+                moved = True
+        if not moved:
+            return
+        relayout()
 
 
 def legend_below(ax, *, ncols: int = 1, fontsize: float | None = None, handles=None):

@@ -100,6 +100,12 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
         F.legend_outside(fig, handles, ncols=2 if w >= 1.2 * h else 1)
     F.fit(fig)
     F.equal_scales(fig, ax, bounds)
+
+    def relayout():
+        F.fit(fig)
+        F.equal_scales(fig, ax, bounds)
+
+    F.keep_titles_inside(fig, relayout)
     return fig
 
 
