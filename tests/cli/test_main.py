@@ -140,3 +140,16 @@ def test_schema_command_prints_the_checked_in_schema(capsys, tmp_path):
     out = tmp_path / "s.json"
     assert main(["schema", "-o", str(out)]) == 0
     assert out.read_text(encoding="utf-8") == printed
+
+
+def test_a_tight_swept_rtol_narrows_the_bracket_around_the_estimate(tmp_path, capsys):
+    # At 1e-5 the bracket is tighter than the estimate's default 1e-4 refinement: the
+    # estimate must be refined too (this was an internal error, exit 3).
+    out = tmp_path / "o"
+    assert main(["run", POST, "--out", str(out), "--swept-rtol", "1e-5"]) == 0
+    m = json.loads((out / "report.json").read_text())["movers"][0]
+    lower, upper = m["swept_area_bounds"]
+    assert lower <= m["swept_area"] <= upper and (upper - lower) / lower <= 1e-5
+    capsys.readouterr()
+    assert main(["run", POST, "--swept-rtol", "1e-7"]) == 2
+    assert "--swept-rtol: must be in [1e-06, 1)" in _one_error_line(capsys.readouterr().err)

@@ -20,6 +20,7 @@ OPTIONS = {
     "output": "-o",
     "out": "--out",
     "frames": "--frame",
+    "swept_rtol": "--swept-rtol",
     **{
         name: f"--{name}"
         for name in (

@@ -179,7 +179,8 @@ def _run(sub) -> None:
         default=1e-3,
         metavar="R",
         help="relative width (upper - lower)/lower of the proven bracket on each "
-        "swept area (default 1e-3)",
+        "swept area, 1e-6 to 1 (default 1e-3; the swept-area estimate is refined to a "
+        "tenth of it)",
     )
     _add_render_options(p)
     p.set_defaults(func=cmd_run)

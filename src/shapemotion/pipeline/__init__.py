@@ -37,6 +37,9 @@ from shapemotion.pipeline.records import (
     body_info,
 )
 
+#: Tightest relative width of the proven swept-area bracket a run may ask for.
+SWEPT_RTOL_MIN = 1e-6
+
 __all__ = [
     "BodyInfo",
     "MotionSpec",
@@ -181,8 +184,15 @@ def run_scenario(
     -------
     RunResult
     """
-    if not (isinstance(swept_rtol, (int, float)) and math.isfinite(swept_rtol) and swept_rtol > 0):
-        raise InputError(f"swept_rtol: must be a positive number, got {swept_rtol!r}")
+    if not (
+        isinstance(swept_rtol, (int, float))
+        and math.isfinite(swept_rtol)
+        and SWEPT_RTOL_MIN <= swept_rtol < 1
+    ):
+        raise InputError(
+            f"swept_rtol: must be in [{SWEPT_RTOL_MIN:g}, 1) (relative width of the proven "
+            f"bracket; tighter costs more refinement than a run affords), got {swept_rtol!r}"
+        )
     overrides = overrides or Overrides()
     sc = apply_overrides(scenario, overrides)
     overridden = overrides.e is not None

@@ -147,12 +147,23 @@ def _speed_bound(enc):
 
 
 def _swept(swept, p: PreparedMover, enc, rtol: float):
-    """The swept region with its proven bracket; the estimate must lie inside it."""
-    region = swept.swept_region(p.body.outline, p.motion.poses_at, bracket=enc, bracket_rtol=rtol)
+    """The swept region with its proven bracket; the estimate must lie inside it.
+
+    The estimate is refined to a tenth of the bracket's width (at most its default 1e-4),
+    so a tight bracket does not shut out an estimate that is only as good as 1e-4.
+    """
+    area_rtol = min(ESTIMATE_RTOL, rtol / 10.0)
+    region = swept.swept_region(
+        p.body.outline, p.motion.poses_at, rtol=area_rtol, bracket=enc, bracket_rtol=rtol
+    )
     lower, upper = region.area_bounds
     if not lower <= region.area <= upper:  # both come from the same chord regions
         raise RuntimeError(
-            f"mover {p.name!r}: swept area {region.area!r} outside its proven "
-            f"bracket [{lower!r}, {upper!r}]"
+            f"mover {p.name!r}: swept area {float(region.area)!r} outside its proven "
+            f"bracket [{float(lower)!r}, {float(upper)!r}]"
         )
     return region
+
+
+#: The swept-area estimate's default refinement (relative change per refinement).
+ESTIMATE_RTOL = 1e-4
