@@ -198,3 +198,22 @@ def test_interpolating_more_poses_than_the_control_limit_asks_for_controls(
     )
     assert code == 2 and "--controls: at most 5 control poses, got 6" in err
     assert "give --controls" in err
+
+
+@pytest.mark.parametrize("controls", ["5", "7"])
+def test_fit_weights_never_leave_a_pole_in_fit_toml(tmp_path, capsys, controls):
+    # On the shipped spinning plank the fitted weights put a vanishing denominator
+    # between the given poses (the command used to fail with "--weights: ..."). The fit
+    # must still succeed, say what it gave up, and write a fit.toml that loads and runs.
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.scenario import load_scenario
+
+    out = tmp_path / "o"
+    args = ["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out)]
+    assert main([*args, "--controls", controls, "--fit-weights"]) == 0
+    d = json.loads((out / "fit.json").read_text())
+    if d["notes"]:
+        assert "weights were held" in capsys.readouterr().err
+        assert d["weights"] == [1.0] * int(controls)
+    result = run_scenario(load_scenario(out / "fit.toml"), measures=False)
+    assert np.all(np.isfinite(result.movers[0].poses))

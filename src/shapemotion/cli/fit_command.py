@@ -142,6 +142,8 @@ def cmd_fit(args) -> int:
         raise UsageError(_cli_message(str(exc), given)) from None
     files = _outputs(out, res, given, shape, body, principal, args, parametrize)
     write_outputs(files)
+    for note in res.notes:
+        print(f"fit: note: {note}", file=sys.stderr)
     print(
         f"fit: object-norm RMS {res.rms_norm:.4g} (max {res.max_norm:.4g}); unit-weight "
         f"x, y, theta fit: RMS {res.baseline.rms_norm:.4g}; wrote "

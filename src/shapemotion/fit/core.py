@@ -18,6 +18,7 @@ from shapemotion import model
 from shapemotion.errors import InputError
 from shapemotion.fit import solve
 from shapemotion.fit.params import averaged_knots, parameters
+from shapemotion.model import DEFAULTS
 from shapemotion.motion import bspline, casteljau, shape_distance
 from shapemotion.motion.bspline import check_knots
 from shapemotion.motion.interpolants import check_e
@@ -69,6 +70,9 @@ class FitResult:
     objective: float
     evaluations: int
     baseline: FitResult | None = None
+    #: what the fit had to give up, in words (e.g. weights kept because fitted ones
+    #: made a denominator vanish between the given poses)
+    notes: tuple[str, ...] = ()
 
     # max and RMS of each residual: max_norm, rms_norm, max_position, ... (floats)
     max_norm = property(lambda self: _max(self.residual_norm))
@@ -380,10 +384,33 @@ def _positive(values, n: int, name: str) -> np.ndarray:
     return v
 
 
+def _evaluable(spec, ctrl, w) -> bool:
+    """Whether the motion can be evaluated on the loader's denominator grid (so that
+    its fit.toml loads and runs), not only at the given poses' parameters."""
+    n = DEFAULTS["denominator_samples"]
+    try:
+        spec.motion(ctrl, w, np.arange(n) / (n - 1))
+    except ValueError:  # a DenominatorError: a pole between the given poses
+        return False
+    return True
+
+
 def _solve(prob: _Problem, *, fit_weights, free_ends, refine, start=None) -> FitResult:
     ctrl, w, s, nfev = solve.run(
         prob, fit_weights=fit_weights, free_ends=free_ends, refine=refine, start=start
     )
+    notes: tuple[str, ...] = ()
+    if fit_weights and not _evaluable(prob.spec, ctrl, w):
+        # The fitted weights put a pole between the poses (f_y > 1 lets W cross zero):
+        # fit again with the weights held, and say so.
+        ctrl, w, s, more = solve.run(
+            prob, fit_weights=False, free_ends=free_ends, refine=refine, start=start
+        )
+        nfev += more
+        notes = (
+            "the fitted weights made a rational denominator vanish between the given "
+            "poses, so the weights were held at their start values",
+        )
     spec = prob.spec
     m = spec.motion(ctrl, w, s)
     return FitResult(
@@ -404,4 +431,5 @@ def _solve(prob: _Problem, *, fit_weights, free_ends, refine, start=None) -> Fit
         residual_deg=np.abs(np.rad2deg(m[:, 2] - prob.poses[:, 2])),
         objective=solve.objective(prob, ctrl, w, s),
         evaluations=nfev,
+        notes=notes,
     )

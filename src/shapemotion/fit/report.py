@@ -89,6 +89,7 @@ def fit_to_dict(res: FitResult, *, offset, source: str, rows=None, settings=None
         "residuals": per_pose,
         "summary": _summary(res),
         "evaluations": res.evaluations,
+        "notes": list(res.notes),
     }
     if base is not None:
         out["xytheta_fit"] = {"metric": "unit-weight x, y, theta (radians)", **_summary(base)}
@@ -113,6 +114,8 @@ def to_markdown(d: dict) -> str:
         f"poses, e = {d['e']:g}, frame {d['frame']}; object norm of a body with "
         f"a = {d['a']:.6g}, b = {d['b']:.6g} (Eq. 5).",
         "",
+        *[f"Note: {n}." for n in d.get("notes", [])],
+        *([""] if d.get("notes") else []),
         "## Residuals",
         "",
         _row(

@@ -80,11 +80,19 @@ def _jac(prob, lay, ctrl, w, s) -> np.ndarray:
 
 
 def _residual_fns(prob, lay, ctrl0, w0, s):
+    # A trial point where a denominator vanishes (fitted weights can put one there) is
+    # outside the motion's domain: a large residual turns the solver back from it.
     def fun(z):
-        return _resid(prob, lay, *lay.unpack(z, ctrl0, w0), s)
+        try:
+            return _resid(prob, lay, *lay.unpack(z, ctrl0, w0), s)
+        except ValueError:
+            return np.full(3 * lay.rows.size, _BIG)
 
     def jac(z):
-        return _jac(prob, lay, *lay.unpack(z, ctrl0, w0), s)
+        try:
+            return _jac(prob, lay, *lay.unpack(z, ctrl0, w0), s)
+        except ValueError:
+            return np.zeros((3 * lay.rows.size, z.size))
 
     return fun, jac
 
@@ -219,7 +227,10 @@ def _reduced_fns(prob, lay, ctrl0, w0, s0):
         return r
 
     def jac(z):
-        ctrl, w, s = at(z)
+        try:
+            ctrl, w, s = at(z)
+        except ValueError:  # outside the motion's domain, as in fun
+            return np.zeros((3 * rows.size, z.size))
         jc = _jac(prob, lay, ctrl, w, s).reshape(rows.size, 3, -1)
         sq = np.sqrt(prob.omega[rows])
         m, d1 = prob.spec.motion(ctrl, w, s[rows], order=1)
@@ -255,8 +266,12 @@ def run(prob, *, fit_weights: bool, free_ends: bool, refine: bool, start=None):
     lo, hi = lay.bounds()
     res = _least_squares(prob, fun, jac, z0, lo, hi, _TOL)
     c2, w2 = lay.unpack(res.x, ctrl, w)
-    s2 = project(prob, c2, w2, best["s"], lay.moving)
-    if objective(prob, c2, w2, s2) <= obj:
+    try:
+        s2 = project(prob, c2, w2, best["s"], lay.moving)
+        better = objective(prob, c2, w2, s2) <= obj
+    except ValueError:  # the refined weights left the motion's domain: keep the start
+        better = False
+    if better:
         ctrl, w, s = c2, w2, s2
     return ctrl, w, s, nfev + int(res.nfev)
 
