@@ -8,6 +8,7 @@ to alter results, with ``SHAPEMOTION_REGEN_GOLDEN=1 python -m pytest tests/test_
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from pathlib import Path
@@ -56,4 +57,25 @@ def test_report_is_byte_identical_to_golden(name, scenario_file, overrides, monk
     path = GOLDEN / f"{name}.json"
     if os.environ.get("SHAPEMOTION_REGEN_GOLDEN"):
         path.write_text(text, encoding="utf-8")
-    assert text == path.read_text(encoding="utf-8")
+    want = path.read_text(encoding="utf-8")
+    rtol = float(os.environ.get("SHAPEMOTION_GOLDEN_RTOL", "0"))
+    if rtol:  # other numpy/scipy releases (.ci/min-deps) round the last digits otherwise
+        _assert_close(json.loads(text), json.loads(want), rtol, name)
+    else:
+        assert text == want
+
+
+def _assert_close(got, want, rtol: float, where: str) -> None:
+    """Equal structure and strings; numbers equal within ``rtol`` of the report's scale."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and got.keys() == want.keys(), where
+        for k in want:
+            _assert_close(got[k], want[k], rtol, f"{where}/{k}")
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), where
+        for i, (g, w) in enumerate(zip(got, want, strict=True)):
+            _assert_close(g, w, rtol, f"{where}[{i}]")
+    elif isinstance(want, float) and not isinstance(want, bool):
+        assert got == pytest.approx(want, rel=rtol, abs=rtol), where
+    else:
+        assert got == want, where
