@@ -242,7 +242,7 @@ def _peak_rows(m: dict) -> list[tuple[str, str]]:
         return []
     v, w = m["peak_speed"], m["peak_angular_speed"]
     return [
-        ("peak speed", f"{fmt_number(v['value'])} /s at s = {fmt_number(v['s'])}"),
+        ("peak speed", f"{fmt_number(v['value'])} length units/s at s = {fmt_number(v['s'])}"),
         ("peak angular speed", f"{fmt_number(w['value_deg'])} °/s at s = {fmt_number(w['s'])}"),
     ]
 
@@ -300,9 +300,11 @@ def to_text(report: dict) -> str:
                 f"{fmt_number(c['s_end'])}, depth {fmt_number(c['max_depth'])}"
             )
     for p in report["props"]:
-        lines.append(
-            f"  prop {p['name']}: touched by a mover {fmt_number(p['touched_by_mover'])}, "
-            f"moved {fmt_number(p['moved'])}: by "
-            f"{fmt_number(p['displacement'])}, turned {fmt_number(p['rotation_deg'])}°"
+        touched = "touched by a mover" if p["touched_by_mover"] else "not touched by a mover"
+        moved = (
+            f"moved {fmt_number(p['displacement'])} and turned {fmt_number(p['rotation_deg'])}°"
+            if p["moved"]
+            else "did not move"
         )
+        lines.append(f"  prop {p['name']}: {touched}, {moved}")
     return "\n".join(lines) + "\n"

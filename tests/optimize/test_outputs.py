@@ -121,3 +121,21 @@ def test_outputs_are_written_as_one_set(tmp_path, monkeypatch):
     sc = scenario([(0, 0, 0), (10, 4, 0), (20, 0, 0)], vary={"weights": True}, budget=3)
     run(sc, tmp_path)
     assert sets == [["best.toml", "optimize.json", "optimize.md", "optimize.png"]]
+
+
+def test_summary_and_best_toml_speak_of_the_best_motion_when_the_baseline_collides(tmp_path):
+    # two-posts as given hits the upper post: a feasible best is not an "improvement" of
+    # it (its area may even be larger), and best.toml must not repeat the input's
+    # description ("... it hits the upper one") as if it described the best motion.
+    from conftest import SCENARIOS
+    from shapemotion import optimize
+    from shapemotion.scenario import load_scenario
+
+    sc = load_scenario(SCENARIOS / "two-posts.toml")
+    problem = optimize.problem_from(sc, budget=12)
+    res = optimize.optimize(sc, out=tmp_path, problem=problem)
+    assert res.best is not None and not res.baseline.feasible
+    line = optimize.summary_line(res)
+    assert "feasible where the baseline is not" in line and "improvement" not in line
+    best = load_scenario(tmp_path / "best.toml")
+    assert "hits" not in best.description and "'two-posts'" in best.description

@@ -109,12 +109,16 @@ def test_one_limit_for_the_file_and_the_command_line(set_limit):
     e = tuple((k + 1) / 300 for k in range(257))  # 257 distinct e in (0, 1]
     with pytest.raises(
         LimitError,
-        match=r"the grid has 257 points, more than the limit "
-        r"of 256",
+        match=r"has 257 points \(257 e values from the arguments\), more than the limit "
+        r"of 256 points per study",
     ):
         study.grid_points(TINY, e=e)
     assert len(study.grid_points(TINY, e=e[:256])) == 256
     # 3 e x 2 frames = 6 points: over a lowered limit of 5, the product counts.
     set_limit("study_points", 5)
-    with pytest.raises(LimitError, match="the grid has 6 points, more than the limit of 5"):
+    with pytest.raises(
+        LimitError,
+        match=r"has 6 points \(3 e values from the arguments, 2 frames from the arguments\), "
+        r"more than the limit of 5",
+    ):
         study.grid_points(TINY, e=(0.1, 0.2, 0.3), frames=("start", "world"))

@@ -15,12 +15,6 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 #: Library argument names whose messages the CLI shows under its option names.
 #: ``overrides.NAME`` (from :class:`~shapemotion.model.Overrides`) maps the same way.
 OPTIONS = {
-    "control": "--poses",
-    "keyframes": "--poses",
-    "output": "-o",
-    "out": "--out",
-    "frames": "--frame",
-    "swept_rtol": "--swept-rtol",
     **{
         name: f"--{name}"
         for name in (
@@ -47,6 +41,13 @@ OPTIONS = {
             "knots",
         )
     },
+    # after the plain names, so that these win (study's "frames" is compare's --frame)
+    "control": "--poses",
+    "keyframes": "--poses",
+    "output": "-o",
+    "out": "--out",
+    "frames": "--frame",
+    "swept_rtol": "--swept-rtol",
 }
 
 

@@ -237,7 +237,11 @@ def _compare(sub) -> None:
         metavar="W,W;W,W",
         help='weight sets "1,1,1;1,0.25,1;..." (default: the [study] table)',
     )
-    p.add_argument("--frame", metavar="F[,F]", help="start, world, or both as start,world")
+    p.add_argument(
+        "--frame",
+        metavar="F[,F]",
+        help="frames to compare, comma-separated: start, world, pair (default: [study])",
+    )
     p.add_argument(
         "--mover",
         metavar="NAME",

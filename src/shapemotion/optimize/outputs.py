@@ -170,18 +170,24 @@ def _improvement(
         f"improvement = baseline - best; reported as 0 when |difference| <= error_bound ({how})"
     )
     if not baseline.feasible:
-        out["note"] += "; the baseline is infeasible, so any feasible best is an improvement"
+        out["note"] += (
+            "; the baseline is infeasible, so a feasible best is what counts, whatever the "
+            "sign of the difference"
+        )
     return out
 
 
 def _best_scenario(problem: Problem, best: Evaluation) -> Scenario:
     sc = problem.scenario if best.index == 0 else problem.apply(best.x)
-    note = (
-        f"Optimised ({problem.objective}, {len(problem.variables)} variable(s)) by "
-        f"shapemotion optimize."
+    # The input's description speaks of the input's motion ("... it hits the upper
+    # post"): say whose motion this is instead of repeating it as if it were true here.
+    clr = "—" if best.clearance is None else f"{best.clearance:.4g}"
+    desc = (
+        f"The best motion that shapemotion optimize found for {problem.scenario.name!r} "
+        f"({problem.objective} {best.objective:.6g}, clearance {clr}, "
+        f"{len(problem.variables)} variable(s) varied)."
     )
-    desc = f"{sc.description} {note}".strip() if sc.description else note
-    return replace(sc, description=" ".join(desc.split()), source=None)
+    return replace(sc, description=desc, source=None)
 
 
 def _markdown(rep: dict) -> str:
@@ -447,11 +453,17 @@ def summary_line(result: OptimizeResult) -> str:
     else:
         imp = rep["improvement"]
         rel = imp["relative"]
-        gain = (
-            "no improvement beyond the error bound"
-            if imp["within_error_bound"]
-            else (f"improvement {imp['absolute']:.6g}" + (f" ({100 * rel:.3g}%)" if rel else ""))
-        )
+        if not result.baseline.feasible:  # not an improvement of a feasible motion
+            change = (
+                ""
+                if base is None or base == 0
+                else f", {100 * (result.best.objective - base) / base:+.3g}% against it"
+            )
+            gain = f"feasible where the baseline is not{change}"
+        elif imp["within_error_bound"]:
+            gain = "no improvement beyond the error bound"
+        else:
+            gain = f"improvement {imp['absolute']:.6g}" + (f" ({100 * rel:.3g}%)" if rel else "")
         clr = rep["clearance_at_best"]
         body = (
             f"best {result.best.objective:.6g} at evaluation {result.best.index}, {gain}, "

@@ -256,7 +256,7 @@ def _shape(table: dict, path: str, role: str, extra=()):
         path,
         ("type", *keys.names(spec), *extra),
         keys.required(spec),
-        what=f"a {typ} {role}",
+        what=f"{'an' if typ[0] in 'aeiou' else 'a'} {typ} {role}",
     )
     shape = _SHAPE_READERS[typ](table, path)
     if typ in ("box", "ellipse", "circle"):

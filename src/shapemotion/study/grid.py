@@ -174,8 +174,19 @@ def grid_points(
     count = len(es or (None,)) * len(ws or (None,)) * len(fs or (None,))
     limit = LIMITS["study_points"]
     if count > limit:
+        parts = ", ".join(
+            f"{len(v)} {what} from {src if src.startswith('study.') else 'the arguments'}"
+            for v, what, src in (
+                (es, "e values", e_src),
+                (ws, "weight sets", w_src),
+                (fs, "frames", f_src),
+            )
+            if v
+        )
+        where = scenario.source or scenario.name
         raise LimitError(
-            f"{e_src}/{w_src}/{f_src}: the grid has {count} points, more than the limit of {limit}"
+            f"{e_src}: the grid of {where} has {count} points ({parts}), more than the "
+            f"limit of {limit} points per study; give fewer values"
         )
     return [
         GridPoint(mover=varied.name, e=ev, weights=wv, frame=fv)
