@@ -17,7 +17,6 @@ from shapemotion.cli.common import (
     gif_bytes,
     known,
     one_line,
-    option_names,
     overrides_from,
     parse_poses,
     parse_weight_sets,
@@ -25,7 +24,7 @@ from shapemotion.cli.common import (
     refuse_unused_render_options,
     render_options,
 )
-from shapemotion.errors import InputError, UsageError
+from shapemotion.errors import UsageError
 from shapemotion.model import DEFAULTS, LIMITS
 from shapemotion.report import fmt_number
 
@@ -43,12 +42,10 @@ def cmd_motion(args) -> int:
         raise UsageError(f"--samples: must be in [2, {limit}], got {args.samples}")
     # i / (n - 1) is exact where linspace's i * step is not (0.30000000000000004)
     s = np.arange(args.samples) / (args.samples - 1)
-    try:
-        poses = motion_poses(
-            args.kind, ctrl, s, e=args.e, frame=args.frame, **motion_settings(args.kind, *settings)
-        )
-    except InputError as exc:
-        raise UsageError(option_names(str(exc))) from None
+    # a library InputError reaches main, which shows it under the option names
+    poses = motion_poses(
+        args.kind, ctrl, s, e=args.e, frame=args.frame, **motion_settings(args.kind, *settings)
+    )
     # a denominator that vanishes between the printed samples is still a pole: the
     # scenario preflight's check, on max(samples, denominator_samples) values of s
     problem = motion_problem(
