@@ -1,9 +1,20 @@
-"""Golden reports: the restructuring (issue 11) must not change a single number.
+"""Golden reports: every shipped scenario's ``report.json``, compared as numbers.
 
-Each case is a shipped scenario, run with or without command-line overrides, and its
-``report.json`` recorded before the move. Every later run must give the same bytes,
-apart from the ``version`` line. Regenerate deliberately, after a change that is meant
-to alter results, with ``SHAPEMOTION_REGEN_GOLDEN=1 python -m pytest tests/test_golden.py``.
+Each case is a shipped scenario, run with or without command-line overrides, against a
+``report.json`` recorded earlier. The comparison rule, the one the README states:
+
+- strings, booleans, integers, nulls and the structure (keys, list lengths) are exact;
+- a float may differ from the golden one by at most ``rtol`` times its key's *scale*: the
+  largest magnitude that key (its path with list indices dropped, e.g.
+  ``movers/poses``) takes anywhere in the golden report, or 1 where it is 0 everywhere.
+
+``rtol`` is 1e-12 here. The last digits of a float depend on the CPU's SIMD paths and on
+the numpy, scipy and shapely releases that pip picks, so bytes are not compared across
+machines; ``.ci/min-deps`` uses 1e-9 for the oldest releases the floors allow
+(``SHAPEMOTION_GOLDEN_RTOL``). On one machine with the same versions the same command
+gives the same bytes, which ``test_same_run_gives_the_same_bytes`` checks. Regenerate
+deliberately, after a change that is meant to alter results, with
+``SHAPEMOTION_REGEN_GOLDEN=1 python -m pytest tests/test_golden.py``.
 """
 
 from __future__ import annotations
@@ -49,33 +60,147 @@ def _report_text(scenario_file: str, overrides: dict) -> str:
     return _VERSION.sub('  "version": "*",', report.to_json(report.run_to_dict(result)))
 
 
+#: the default tolerance of the comparison, relative to each key's scale
+RTOL = 1e-12
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "scenario_file", "overrides"), CASES, ids=[c[0] for c in CASES])
-def test_report_is_byte_identical_to_golden(name, scenario_file, overrides, monkeypatch):
+def test_report_matches_golden(name, scenario_file, overrides, monkeypatch):
     monkeypatch.chdir(ROOT)  # `source` is the path as typed, relative to the checkout
     text = _report_text(scenario_file, overrides)
     path = GOLDEN / f"{name}.json"
     if os.environ.get("SHAPEMOTION_REGEN_GOLDEN"):
         path.write_text(text, encoding="utf-8")
-    want = path.read_text(encoding="utf-8")
-    rtol = float(os.environ.get("SHAPEMOTION_GOLDEN_RTOL", "0"))
-    if rtol:  # other numpy/scipy releases (.ci/min-deps) round the last digits otherwise
-        _assert_close(json.loads(text), json.loads(want), rtol, name)
-    else:
-        assert text == want
+    want = json.loads(path.read_text(encoding="utf-8"))
+    rtol = float(os.environ.get("SHAPEMOTION_GOLDEN_RTOL", RTOL))
+    assert_matches_golden(json.loads(text), want, rtol, name)
 
 
-def _assert_close(got, want, rtol: float, where: str) -> None:
-    """Equal structure and strings; numbers equal within ``rtol`` of the report's scale."""
-    if isinstance(want, dict):
-        assert isinstance(got, dict) and got.keys() == want.keys(), where
-        for k in want:
-            _assert_close(got[k], want[k], rtol, f"{where}/{k}")
-    elif isinstance(want, list):
-        assert isinstance(got, list) and len(got) == len(want), where
-        for i, (g, w) in enumerate(zip(got, want, strict=True)):
-            _assert_close(g, w, rtol, f"{where}[{i}]")
-    elif isinstance(want, float) and not isinstance(want, bool):
-        assert got == pytest.approx(want, rel=rtol, abs=rtol), where
-    else:
-        assert got == want, where
+def test_same_run_gives_the_same_bytes(monkeypatch):
+    # the promise on one machine with one set of versions: byte-identical reports
+    monkeypatch.chdir(ROOT)
+    first = _report_text("three-pose-post.toml", {})
+    assert _report_text("three-pose-post.toml", {}) == first
+
+
+def _key(path: str) -> str:
+    return re.sub(r"\[\d+\]", "", path)
+
+
+def key_scales(report) -> dict[str, float]:
+    """The largest magnitude each key's floats take in ``report`` (keys without indices)."""
+    scales: dict[str, float] = {}
+
+    def walk(x, path):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                walk(v, f"{path}/{k}")
+        elif isinstance(x, list):
+            for i, v in enumerate(x):
+                walk(v, f"{path}[{i}]")
+        elif isinstance(x, float):
+            key = _key(path)
+            scales[key] = max(scales.get(key, 0.0), abs(x))
+
+    walk(report, "")
+    return scales
+
+
+def assert_matches_golden(got, want, rtol: float, where: str) -> None:
+    """Exact structure, strings, booleans and integers; floats within ``rtol`` of their
+    key's scale (the module docstring states the rule)."""
+    scales = key_scales(want)
+
+    def compare(g, w, path):
+        at = f"{where}{path}"
+        if isinstance(w, dict):
+            assert isinstance(g, dict), at
+            assert g.keys() == w.keys(), f"{at}: keys {sorted(g)} != {sorted(w)}"
+            for k in w:
+                compare(g[k], w[k], f"{path}/{k}")
+        elif isinstance(w, list):
+            assert isinstance(g, list) and len(g) == len(w), f"{at}: lengths differ"
+            for i, (gi, wi) in enumerate(zip(g, w, strict=True)):
+                compare(gi, wi, f"{path}[{i}]")
+        elif isinstance(w, float):
+            assert isinstance(g, float), f"{at}: {g!r} is not a float like {w!r}"
+            scale = scales[_key(path)] or 1.0
+            assert abs(g - w) <= rtol * scale, f"{at}: {g!r} != {w!r} (scale {scale:g})"
+        else:
+            assert type(g) is type(w) and g == w, f"{at}: {g!r} != {w!r}"
+
+    compare(got, want, "")
+
+
+def _moved(report, rel: float):
+    """A copy of ``report`` with each float that is its key's largest scaled by 1 + rel."""
+    out = json.loads(json.dumps(report))
+    scales = key_scales(report)
+    moved = 0
+
+    def walk(x, path):
+        nonlocal moved
+        items = x.items() if isinstance(x, dict) else enumerate(x)
+        for k, v in items:
+            sub = f"{path}/{k}" if isinstance(x, dict) else f"{path}[{k}]"
+            if isinstance(v, float) and v != 0.0 and abs(v) == scales[_key(sub)]:
+                x[k] = v * (1.0 + rel)
+                moved += 1
+            elif isinstance(v, (dict, list)):
+                walk(v, sub)
+
+    walk(out, "")
+    assert moved
+    return out
+
+
+def _each_moved(report, rel: float):
+    """Copies of ``report``, each with one float (its key's largest) scaled by 1 + rel."""
+    scales = key_scales(report)
+    paths = []
+
+    def walk(x, path):
+        items = x.items() if isinstance(x, dict) else enumerate(x)
+        for k, v in items:
+            sub = f"{path}/{k}" if isinstance(x, dict) else f"{path}[{k}]"
+            if isinstance(v, float) and v != 0.0 and abs(v) == scales[_key(sub)]:
+                paths.append((x, k))
+            elif isinstance(v, (dict, list)):
+                walk(v, sub)
+
+    copy = json.loads(json.dumps(report))
+    walk(copy, "")
+    for holder, k in paths:
+        old = holder[k]
+        holder[k] = old * (1.0 + rel)
+        yield copy
+        holder[k] = old
+
+
+@pytest.mark.parametrize("name", ["three-pose-post", "crates", "slalom-keyframes"])
+def test_the_comparison_catches_any_float_moved_by_1e_9(name):
+    want = json.loads((GOLDEN / f"{name}.json").read_text(encoding="utf-8"))
+    assert_matches_golden(_moved(want, 1e-13), want, RTOL, name)  # within the rule
+    count = 0
+    for moved in _each_moved(want, 1e-9):
+        count += 1
+        with pytest.raises(AssertionError):
+            assert_matches_golden(moved, want, RTOL, name)
+    assert count >= 20  # every key's largest float was tried
+
+
+def test_the_comparison_is_exact_for_everything_but_floats():
+    want = {"a": [1, "x", True, None, 0.5]}
+    assert_matches_golden({"a": [1, "x", True, None, 0.5]}, want, RTOL, "t")
+    for wrong in (
+        {"a": [2, "x", True, None, 0.5]},
+        {"a": [1, "y", True, None, 0.5]},
+        {"a": [1, "x", False, None, 0.5]},
+        {"a": [1, "x", True, 0.0, 0.5]},
+        {"a": [1, "x", True, None]},
+        {"a": [1, "x", True, None, 0.5], "b": 1},
+        {"a": [1.0, "x", True, None, 0.5]},
+    ):
+        with pytest.raises(AssertionError):
+            assert_matches_golden(wrong, want, RTOL, "t")
