@@ -6,7 +6,10 @@ Each case is a shipped scenario, run with or without command-line overrides, aga
 - strings, booleans, integers, nulls and the structure (keys, list lengths) are exact;
 - a float may differ from the golden one by at most ``rtol`` times its key's *scale*: the
   largest magnitude that key (its path with list indices dropped, e.g.
-  ``movers/poses``) takes anywhere in the golden report, or 1 where it is 0 everywhere.
+  ``movers/poses``) takes in any of the golden reports, or 1 where it is 0 everywhere.
+  Over all reports, not one: a value that is rounding noise in one report (the
+  deviation from the e = 1 motion at e = 1, about 1e-18) is measured against the
+  lengths that key takes elsewhere.
 
 ``rtol`` is 1e-12 here. The last digits of a float depend on the CPU's SIMD paths and on
 the numpy, scipy and shapely releases that pip picks, so bytes are not compared across
@@ -19,6 +22,7 @@ deliberately, after a change that is meant to alter results, with
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -74,7 +78,7 @@ def test_report_matches_golden(name, scenario_file, overrides, monkeypatch):
         path.write_text(text, encoding="utf-8")
     want = json.loads(path.read_text(encoding="utf-8"))
     rtol = float(os.environ.get("SHAPEMOTION_GOLDEN_RTOL", RTOL))
-    assert_matches_golden(json.loads(text), want, rtol, name)
+    assert_matches_golden(json.loads(text), want, rtol, name, golden_scales())
 
 
 def test_same_run_gives_the_same_bytes(monkeypatch):
@@ -107,10 +111,21 @@ def key_scales(report) -> dict[str, float]:
     return scales
 
 
-def assert_matches_golden(got, want, rtol: float, where: str) -> None:
+@functools.cache
+def golden_scales() -> dict[str, float]:
+    """Each key's scale over every golden report (see the module docstring)."""
+    scales: dict[str, float] = {}
+    for path in sorted(GOLDEN.glob("*.json")):
+        for key, value in key_scales(json.loads(path.read_text(encoding="utf-8"))).items():
+            scales[key] = max(scales.get(key, 0.0), value)
+    return scales
+
+
+def assert_matches_golden(got, want, rtol: float, where: str, scales=None) -> None:
     """Exact structure, strings, booleans and integers; floats within ``rtol`` of their
-    key's scale (the module docstring states the rule)."""
-    scales = key_scales(want)
+    key's scale (the module docstring states the rule). ``scales``: default, those of
+    ``want`` alone."""
+    scales = {**key_scales(want), **(scales or {})}
 
     def compare(g, w, path):
         at = f"{where}{path}"
@@ -155,17 +170,21 @@ def _moved(report, rel: float):
     return out
 
 
-def _each_moved(report, rel: float):
-    """Copies of ``report``, each with one float (its key's largest) scaled by 1 + rel."""
-    scales = key_scales(report)
+def _each_moved(report, rel: float, scales):
+    """Copies of ``report``, each with one float scaled by 1 + rel: every float that is
+    its key's largest in ``report`` and at least 1e-3 of the key's scale in ``scales``
+    (a smaller one moved by 1e-9 of itself stays within 1e-12 of the scale, by the rule)."""
+    own = key_scales(report)
     paths = []
 
     def walk(x, path):
         items = x.items() if isinstance(x, dict) else enumerate(x)
         for k, v in items:
             sub = f"{path}/{k}" if isinstance(x, dict) else f"{path}[{k}]"
-            if isinstance(v, float) and v != 0.0 and abs(v) == scales[_key(sub)]:
-                paths.append((x, k))
+            key = _key(sub)
+            if isinstance(v, float) and v != 0.0 and abs(v) == own[key]:
+                if abs(v) >= 1e-3 * scales.get(key, 0.0):
+                    paths.append((x, k))
             elif isinstance(v, (dict, list)):
                 walk(v, sub)
 
@@ -181,13 +200,14 @@ def _each_moved(report, rel: float):
 @pytest.mark.parametrize("name", ["three-pose-post", "crates", "slalom-keyframes"])
 def test_the_comparison_catches_any_float_moved_by_1e_9(name):
     want = json.loads((GOLDEN / f"{name}.json").read_text(encoding="utf-8"))
-    assert_matches_golden(_moved(want, 1e-13), want, RTOL, name)  # within the rule
+    scales = golden_scales()
+    assert_matches_golden(_moved(want, 1e-13), want, RTOL, name, scales)  # within the rule
     count = 0
-    for moved in _each_moved(want, 1e-9):
+    for moved in _each_moved(want, 1e-9, scales):
         count += 1
         with pytest.raises(AssertionError):
-            assert_matches_golden(moved, want, RTOL, name)
-    assert count >= 20  # every key's largest float was tried
+            assert_matches_golden(moved, want, RTOL, name, scales)
+    assert count >= 20  # nearly every key's largest float was tried
 
 
 def test_the_comparison_is_exact_for_everything_but_floats():
