@@ -25,6 +25,7 @@ from shapemotion import geometry, model
 from shapemotion.errors import InputError, LimitError
 from shapemotion.sim.bound import chord_bound
 from shapemotion.sim.checks import check_limits, check_track, track_poses
+from shapemotion.sim.prop_contacts import prop_touches
 from shapemotion.sim.records import PropResult, Scene, Track
 from shapemotion.sim.space import (
     MOVER,
@@ -95,7 +96,9 @@ def simulate_props(
     tracks = list(tracks)
     playback = model.Playback() if playback is None else playback
     check_limits(tracks, obstacles, props, playback)
-    return simulate(tracks, [check_track(t) for t in tracks], obstacles, props, playback, observer)
+    checked = [check_track(t) for t in tracks]
+    results, steps, _ = simulate(tracks, checked, obstacles, props, playback, observer)
+    return results, steps
 
 
 def _substeps(tracks, checked, steps: int, h: float):
@@ -142,12 +145,22 @@ def _prepare(tracks, checked, obstacles, props, playback, scene) -> Scene:
 
 
 def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
-    """:func:`simulate_props` for tracks already checked, in the detection ``scene`` if given."""
+    """:func:`simulate_props` for tracks already checked, in the detection ``scene`` if given.
+
+    Returns
+    -------
+    props : tuple of PropResult
+    steps : int
+    touches : list of PropTouch
+        Per track, its contacts with the props and its closest approach to one, on
+        the props' sub-step poses (:mod:`shapemotion.sim.prop_contacts`); empty
+        without props.
+    """
     steps = physics_steps(tracks, playback)
     if steps > model.LIMITS["steps"]:
         raise LimitError(f"playback has {steps} steps; the limit is {model.LIMITS['steps']}")
     if not props:
-        return (), steps
+        return (), steps, []
     scene = _prepare(tracks, checked, obstacles, props, playback, scene)
     space = scene.space
     widths = [prop_body(p)[2] for p in props]
@@ -162,6 +175,8 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     mover_poses = [track_poses(t, s_sub).tolist() for t in tracks]
     rates = [_rates(t, s_sub[1:], 1.0 / float(playback.duration)) for t in tracks]
     start = [(b.position.x, b.position.y, b.angle) for b in scene.props]
+    prop_poses = np.empty((len(s_sub), len(props), 3))
+    prop_poses[0] = start
     bodies = scene.movers
     k_step = 0
     if observer is not None:
@@ -186,6 +201,7 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
             body.position = (x1, y1)
             body.angle = a1
             space.reindex_shapes_for_body(body)
+        prop_poses[u + 1] = [(b.position.x, b.position.y, b.angle) for b in scene.props]
         if u + 1 in ends:
             k_step += 1
             if observer is not None:
@@ -193,7 +209,10 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     for body in bodies:
         body.velocity = (0.0, 0.0)
         body.angular_velocity = 0.0
-    return _prop_results(props, scene, start, touched), steps
+    touches = prop_touches(
+        tracks, checked, props, s_sub, np.asarray(mover_poses, dtype=np.float64), prop_poses
+    )
+    return _prop_results(props, scene, start, touched), steps, touches
 
 
 def _rates(t: Track, s: np.ndarray, ds_dt: float) -> list | None:
