@@ -23,6 +23,8 @@ import math
 import multiprocessing
 import os
 import signal
+import socket
+import struct
 import sys
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -263,33 +265,151 @@ def _import_distributed():
     return distributed
 
 
-async def _probe(address: str) -> None:
+async def _probe(address: str, timeout: float) -> None:
     from distributed.comm import connect
     from distributed.security import Security
 
     args = Security().get_connection_args("client")  # TLS settings from the Dask config
-    comm = await connect(address, timeout=CONNECT_TIMEOUT_S, **args)
+    comm = await connect(address, timeout=timeout, **args)
     await comm.close()
+
+
+#: A scheduler's first message (its handshake) is a few hundred bytes; a greeting
+#: that announces more than this is not one, and is never read.
+_MAX_GREETING = 1 << 20
+
+
+def _recv_upto(sock, n: int, deadline: float) -> tuple[bytes, str]:
+    """Up to ``n`` bytes, stopping at the deadline or when the peer closes.
+
+    Returns the bytes and why reading stopped: ``"ok"``, ``"closed"`` or ``"timeout"``.
+    """
+    import time
+
+    buf = bytearray()
+    while len(buf) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return bytes(buf), "timeout"
+        sock.settimeout(left)
+        try:
+            chunk = sock.recv(min(n - len(buf), 65536))
+        except TimeoutError:
+            return bytes(buf), "timeout"
+        if not chunk:
+            return bytes(buf), "closed"
+        buf += chunk
+    return bytes(buf), "ok"
+
+
+def _quoted(data: bytes) -> str:
+    """What a peer sent, for one line: its first line if it is text, else its first bytes.
+
+    >>> _quoted(b"SSH-2.0-OpenSSH_9.6\r\nmore")
+    "'SSH-2.0-OpenSSH_9.6'"
+    >>> _quoted(bytes([0, 255, 7]))
+    '3 bytes of binary data (00ff07)'
+    """
+    line = data.split(b"\n", 1)[0].rstrip(b"\r")
+    text = line.decode("ascii", "replace")
+    if line and text.isprintable():
+        return repr(text if len(text) <= 60 else text[:57] + "...")
+    return f"{len(data)} bytes of binary data ({data[:16].hex()}{'...' if len(data) > 16 else ''})"
+
+
+def _framing_fault(head: bytes) -> str | None:
+    """Why 16 bytes cannot begin a Dask message over TCP, or None when they can.
+
+    Dask's TCP framing (``distributed.comm.tcp``): a little-endian uint64 with the
+    byte count that follows, then the frame count and each frame's length, uint64s.
+    """
+    total, n_frames = struct.unpack("<QQ", head)
+    if not 1 <= n_frames <= 64:
+        return f"a frame count of {n_frames}"
+    if not 8 + 8 * n_frames <= total <= _MAX_GREETING:
+        return f"a message length of {total} bytes"
+    return None
+
+
+def _greeting_fault(address: str, host: str, port: int, deadline: float) -> str | None:
+    """None when what listens at ``host:port`` greets as a Dask scheduler does, else why not.
+
+    A scheduler writes its handshake as soon as it accepts a connection, so the
+    greeting is read before anything is sent, every read bounded by the deadline:
+    a banner or an HTTP server is told apart without feeding its bytes to Dask's
+    reader (which would take a banner's first 8 bytes for a length of exabytes).
+    """
+    import time
+
+    try:
+        sock = socket.create_connection((host, port), timeout=max(deadline - time.monotonic(), 0))
+    except ConnectionRefusedError:
+        raise InputError(
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: "
+            "nothing listens there (connection refused)"
+        ) from None
+    except TimeoutError:
+        raise InputError(
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: nothing answered"
+        ) from None
+    except OSError as exc:
+        raise InputError(
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
+        ) from None
+    with sock:
+        head, why = _recv_upto(sock, 16, deadline)
+        if not head:
+            if why == "closed":
+                return "it accepted the connection and closed it without a word"
+            return (
+                f"it accepted the connection but sent nothing within {CONNECT_TIMEOUT_S} s "
+                "(a Dask scheduler greets at once)"
+            )
+        fault = _framing_fault(head) if len(head) == 16 else "a message cut short"
+        if fault is None:
+            total = struct.unpack("<Q", head[:8])[0]
+            rest, why = _recv_upto(sock, total - 8, deadline)
+            if len(rest) == total - 8:
+                return None
+            fault = "a message cut short"
+        more, _ = _recv_upto(sock, 64, min(deadline, time.monotonic() + 0.2))
+        return f"it answered {_quoted(head + more)}, not Dask's framing ({fault})"
 
 
 def _connect(distributed, address: str):
     """A Client for ``address``, or an InputError within the connect timeout.
 
-    The address is tried with a bare connection first: a Client whose
-    constructor fails (an unknown scheme, a missing port) is left half-made, and
-    its ``__del__`` later blocks for 20 s and prints "Exception ignored in
-    Client.__del__" with a traceback.
+    A ``tcp://`` address is first checked on a raw socket (:func:`_greeting_fault`);
+    then a bare Dask connection is made, under the same overall deadline. The bare
+    connection also keeps a Client whose constructor fails (an unknown scheme, a
+    missing port) from being left half-made: its ``__del__`` later blocks for 20 s
+    and prints "Exception ignored in Client.__del__" with a traceback.
     """
     import asyncio
+    import time
 
     from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
 
+    deadline = time.monotonic() + CONNECT_TIMEOUT_S
     try:
-        parse_address(address, strict=True)
+        scheme, loc = parse_address(address, strict=True)
+        host, port = parse_host_port(loc) if scheme in ("tcp", "tls") else (None, None)
+        if port is not None and not 1 <= int(port) <= 65535:
+            raise ValueError(f"port {port} is not in 1..65535")
         try:
             asyncio.get_running_loop()
+            in_loop = True
         except RuntimeError:  # no loop in this thread (the CLI): probe first
-            asyncio.run(_probe(address))
+            in_loop = False
+        if not in_loop:
+            fault = _greeting_fault(address, host, int(port), deadline) if scheme == "tcp" else None
+            if fault is not None:
+                raise InputError(f"dask: {address!r} is not a Dask scheduler: {fault}")
+            left = deadline - time.monotonic()
+            asyncio.run(asyncio.wait_for(_probe(address, left), max(left, 0.0)))
+    except InputError:
+        raise
     except (ValueError, TypeError) as exc:
         raise InputError(
             f"dask: not a usable scheduler address: {address!r}: "
@@ -297,10 +417,12 @@ def _connect(distributed, address: str):
         ) from None
     except (OSError, TimeoutError) as exc:
         raise InputError(
-            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
+            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: "
+            f"{_one_line(exc) if str(exc) else 'no Dask handshake in time'}"
         ) from None
+    left = max(deadline - time.monotonic(), 1.0)
     try:
-        client = distributed.Client(address, set_as_default=False, timeout=f"{CONNECT_TIMEOUT_S}s")
+        client = distributed.Client(address, set_as_default=False, timeout=f"{left:.3f}s")
     except (OSError, TimeoutError, ValueError) as exc:  # the scheduler went away meanwhile
         raise InputError(
             f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
