@@ -12,8 +12,10 @@ is at its exact pose at every s (docs/report.md, "Props"). On that path:
   stays above ``(d(a) + d(b) − δ) / 2`` there, as for obstacles (docs/math.md,
   "Guarantees between samples").
 * Steps are bisected until that lower bound cannot hide a contact deeper than
-  the tolerance, the clearance or a contact's depth is known to the tolerance,
-  and each contact's ends are bracketed to :data:`S_TOL`.
+  the tolerance, the clearance (the smallest distance to any prop, so the deepest
+  contact) is known to the tolerance, and each contact's ends are bracketed to
+  :data:`S_TOL`. Another contact's depth is polished around its deepest knot by a
+  bounded scalar search: an estimate.
 
 What this proves is about the interpolated path only: where physics puts a
 prop is the solver's answer, which no theorem backs.
@@ -25,8 +27,10 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from shapemotion import geometry, model
+from shapemotion.sim.batch_distance import ccw, placed_batch, signed_distances
 from shapemotion.sim.bound import TravelBound
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.contact import deepest_pair, placed
@@ -39,7 +43,7 @@ S_TOL = 2.5e-7
 #: Steps narrower than this are not split again (far below any tolerance).
 _MIN_WIDTH = 2.0**-44
 #: At most this many distance evaluations per mover and prop after the first grid.
-_MAX_EVALS = 200_000
+_MAX_EVALS = 20_000
 
 
 class PropTouch(NamedTuple):
@@ -78,7 +82,8 @@ class _Pair:
     """One mover against one prop: knots (s, d) refined by the step lower bound."""
 
     def __init__(self, track, pieces, grid, rates, prop_poses, cores):
-        self.track, self.pieces, self.cores = track, pieces, cores
+        self.track, self.cores = track, [(ccw(c), r) for c, r in cores]
+        self.pieces = [ccw(p) for p in pieces]
         self.grid, self.prop_poses = grid, prop_poses
         self.rates = rates  # (T,) bound on d's change per unit s in each sub-step
         self.evals = 0
@@ -99,15 +104,25 @@ class _Pair:
         return deepest_pair([placed(p, mover_pose) for p in self.pieces], other)
 
     def distances(self, s: np.ndarray) -> np.ndarray:
+        """Signed distances (K,) at s, the smallest over the pairs of pieces."""
         self.evals += len(s)
-        poses = track_poses(self.track, s)
-        pairs = zip(s, poses, strict=True)
-        return np.array([self.geometry_at(si, p).signed_distance for si, p in pairs])
+        movers = track_poses(self.track, s)
+        props = self.prop_pose_at(s)
+        d = np.full(len(s), np.inf)
+        for p in self.pieces:
+            placed_p = placed_batch(p, movers)
+            for core, radius in self.cores:
+                d = np.minimum(d, signed_distances(placed_p, placed_batch(core, props), radius))
+        return d
 
-    def refine(self, s: np.ndarray, d: np.ndarray, tol: float):
-        """Bisect the steps that could hide what the module docstring lists."""
+    def refine(self, s: np.ndarray, d: np.ndarray, tol: float, best: float):
+        """Bisect the steps that could hide what the module docstring lists.
+
+        ``best`` is the smallest distance known to any prop so far: only steps that
+        could go below it by more than the tolerance matter to the clearance.
+        """
         while self.evals < _MAX_EVALS:
-            split = self._to_split(s, d, tol)
+            split = self._to_split(s, d, tol, min(best, float(d.min())))
             if not split.any():
                 break
             mid = 0.5 * (s[:-1][split] + s[1:][split])
@@ -117,27 +132,28 @@ class _Pair:
             s, d = s[order], d[order]
         return s, d
 
-    def _to_split(self, s, d, tol):
+    def _to_split(self, s, d, tol, best):
         width = np.diff(s)
         u = np.clip(np.searchsorted(self.grid, s[:-1], side="right") - 1, 0, len(self.grid) - 2)
         low = 0.5 * (d[:-1] + d[1:] - self.rates[u] * width)
         inside = d < 0.0
         change = inside[:-1] != inside[1:]
-        best = float(d.min())
         need = change & (width > S_TOL)
         need |= ~inside[:-1] & ~inside[1:] & (low < -tol)  # a hidden contact
-        need |= low < best - tol  # the clearance, and the deepest contact
-        need |= self._run_depths(d, inside, low, tol)
+        need |= low < best - tol  # the clearance, and so the deepest contact
         return need & (width > _MIN_WIDTH)
 
-    @staticmethod
-    def _run_depths(d, inside, low, tol):
-        """Steps inside a run of contact whose bound lies below that run's depth."""
-        need = np.zeros(len(low), dtype=bool)
-        for k0, k1 in _runs(inside):
-            lo, hi = max(k0 - 1, 0), min(k1, len(low))
-            need[lo:hi] |= low[lo:hi] < float(d[k0:k1].min()) - tol
-        return need
+    def polished(self, s_lo: float, s_hi: float, s0: float, d0: float) -> tuple[float, float]:
+        """The smallest d found by a bounded Brent search on ``[s_lo, s_hi]``, or (s0, d0)."""
+        if not s_hi - s_lo > S_TOL:
+            return s0, d0
+        res = minimize_scalar(
+            lambda x: self.distances(np.array([x]))[0],
+            bounds=(s_lo, s_hi),
+            method="bounded",
+            options={"xatol": 1e-7, "maxiter": 40},
+        )
+        return (float(res.x), float(res.fun)) if res.fun < d0 else (s0, d0)
 
 
 def _runs(inside: np.ndarray) -> list[tuple[int, int]]:
@@ -151,7 +167,7 @@ def _runs(inside: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(starts, ends, strict=True))
 
 
-def _first_distances(pair: _Pair, mover_xy, centre_d, reach, cut):
+def _first_distances(pair: _Pair, centre_d, reach, cut):
     """Exact d at the grid points that can matter; a lower bound elsewhere."""
     low = centre_d - reach
     near = low <= cut
@@ -197,17 +213,26 @@ def prop_touches(tracks, checked, props, grid, mover_poses, prop_poses) -> list[
             firsts.append((centre_d, r_m + r_p, float(np.max(travel + step))))
         # any distance above the smallest sure upper bound cannot be the clearance
         cut = max(min(float((c + reach).min()) for c, reach, _ in firsts), 0.0)
+        near = [
+            (pr, pair, _first_distances(pair, c, reach, cut + move))
+            for pr, pair, (c, reach, move) in zip(props, pairs, firsts, strict=True)
+            if float((c - reach).min()) <= cut + move
+        ]
+        # the closest first, so that the others are refined against its distance
+        near.sort(key=lambda item: float(item[2].min()))
         contacts: list[Contact] = []
         best = None
-        for pr, pair, (centre_d, reach, move) in zip(props, pairs, firsts, strict=True):
-            if float((centre_d - reach).min()) > cut + move:
-                continue
-            d = _first_distances(pair, mover_poses[i], centre_d, reach, cut + move)
-            s, d = pair.refine(grid.copy(), d, float(t.tolerance))
-            contacts.extend(_contacts(pair, pr.name, s, d))
+        for pr, pair, d in near:
+            s, d = pair.refine(grid.copy(), d, float(t.tolerance), cut if best is None else best[0])
+            found = _contacts(pair, pr.name, s, d)
+            contacts.extend(found)
             k = int(np.argmin(d))
-            if best is None or d[k] < best[0]:
-                best = (float(d[k]), float(s[k]), pr.name)
+            # every knot with d < 0 lies in a contact, whose exact geometry (and
+            # polished depth) then speaks for the clearance
+            cands = [(-c.max_depth, c.s_max_depth) for c in found] or [(float(d[k]), float(s[k]))]
+            for d_k, s_k in cands:
+                if best is None or d_k < best[0]:
+                    best = (d_k, s_k, pr.name)
         out.append(PropTouch(tuple(contacts), best))
     return out
 
@@ -216,7 +241,12 @@ def _contacts(pair: _Pair, name: str, s, d) -> list[Contact]:
     found = []
     for k0, k1 in _runs(d < 0.0):
         k = k0 + int(np.argmin(d[k0:k1]))
-        g = pair.geometry_at(float(s[k]))
+        # between the deepest knot's neighbours: the depth of a contact that is not
+        # the clearance is not refined to the tolerance, only polished (not proven)
+        sk, _ = pair.polished(
+            float(s[max(k - 1, 0)]), float(s[min(k + 1, len(s) - 1)]), float(s[k]), float(d[k])
+        )
+        g = pair.geometry_at(sk)
         found.append(
             Contact(
                 name,
@@ -224,7 +254,7 @@ def _contacts(pair: _Pair, name: str, s, d) -> list[Contact]:
                 float(s[k0]),
                 float(s[k1 - 1]),
                 max(0.0, -g.signed_distance),
-                float(s[k]),
+                sk,
                 g.point,
                 g.mover_point,
                 g.normal,

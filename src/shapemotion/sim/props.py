@@ -178,6 +178,7 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
     prop_poses = np.empty((len(s_sub), len(props), 3))
     prop_poses[0] = start
     bodies = scene.movers
+    prop_bodies = scene.props
     k_step = 0
     if observer is not None:
         observer(0, 0.0, scene)
@@ -201,7 +202,7 @@ def simulate(tracks, checked, obstacles, props, playback, observer, scene=None):
             body.position = (x1, y1)
             body.angle = a1
             space.reindex_shapes_for_body(body)
-        prop_poses[u + 1] = [(b.position.x, b.position.y, b.angle) for b in scene.props]
+        prop_poses[u + 1] = [(*b.position, b.angle) for b in prop_bodies]  # one read of each
         if u + 1 in ends:
             k_step += 1
             if observer is not None:

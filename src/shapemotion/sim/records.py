@@ -70,7 +70,7 @@ class Track:
 
 @dataclass(frozen=True)
 class Contact:
-    """One contact interval of a mover with one obstacle or other mover.
+    """One contact interval of a mover with one obstacle, prop or other mover.
 
     The mover overlaps the other for ``s`` in ``[s_start, s_end]``, deepest at
     ``s_max_depth``. There, in world coordinates, for the deepest-overlapping
@@ -89,7 +89,7 @@ class Contact:
     """
 
     with_: str
-    kind: str  # "obstacle" | "mover"
+    kind: str  # "obstacle" | "mover" | "prop"
     s_start: float
     s_end: float
     max_depth: float
@@ -104,7 +104,8 @@ class Clearance:
     """Smallest signed distance to anything else over the continuous motion.
 
     Negative means overlap: ``min = −(largest penetration depth)``. All None when
-    the scene holds nothing else (no obstacle and no other mover).
+    the scene holds nothing else (no obstacle, prop or other mover). Against a prop,
+    on the prop's path from the physics pass (:mod:`shapemotion.sim.prop_contacts`).
     """
 
     min: float | None
