@@ -12,7 +12,7 @@ from shapemotion import model
 from shapemotion import sim as pb
 from shapemotion.geometry import box_vertices
 from shapemotion.sim.contact import placed
-from sim.helpers import TOL, straight
+from sim.helpers import R_SQ, SQUARE, TOL, straight
 
 BAR = box_vertices(0.2, 2.0)  # 0.2 wide along x, 2 tall: front face at x + 0.1
 R_BAR = math.hypot(0.1, 1.0)
@@ -118,3 +118,52 @@ def test_no_props_leaves_detection_alone():
     with_props = pb.play([_bar(0.0)], [post], [])
     alone = pb.detect_contacts([_bar(0.0)], [post])
     assert with_props.movers == alone
+
+
+def test_the_props_with_contacts_are_those_pymunk_saw_touched():
+    # Two methods: pymunk's collision callbacks during the physics pass, and the signed
+    # distances on the props' path. A turning bar through a seeded field of crates and
+    # discs; the track has no speed bound (the chord estimate then bounds its travel).
+    rng = np.random.default_rng(0)
+    go = straight((-12.0, 0.0, 0.0), (12.0, 2.0, 1.0))
+    bar = pb.Track("bar", (BAR,), R_BAR, go, 11, TOL)
+    props = [
+        model.Prop(f"p{k}", model.Box((0.3, 0.3), center=(x, y)))
+        if k % 2
+        else model.Prop(f"p{k}", model.Circle((x, y), 0.2))
+        for k, (x, y) in enumerate(rng.uniform((-10.0, -3.0), (10.0, 4.0), (24, 2)).tolist())
+    ]
+    r = pb.play([bar], [], props, model.Playback(duration=2.0))
+    touched = {p.name for p in r.props if p.touched_by_mover}
+    assert touched  # the field is dense enough
+    assert {c.with_ for c in r.movers[0].contacts} == touched
+    assert all(c.kind == "prop" and c.max_depth > 0 for c in r.movers[0].contacts)
+
+
+def test_a_prop_that_crosses_between_two_sub_steps_is_caught():
+    # prop_touches on a hand-made prop path: a 0.4 crate flies from y = 3 to y = -3
+    # between the sub-steps s = 0 and 0.5, straight through a 0.5 square that stands at
+    # the origin. Linear between the sub-steps: y = 3 - 12 s, so they overlap while
+    # |y| < 0.25 + 0.2, for s in [2.55 / 12, 3.45 / 12], deepest (0.45, concentric) at
+    # s = 0.25. Neither sub-step sees it; the bound on the crate's travel does.
+    from shapemotion.sim.prop_contacts import prop_touches
+
+    still = pb.Track(
+        "sq",
+        (SQUARE,),
+        R_SQ,
+        lambda s: np.zeros((len(s), 3)),
+        3,
+        TOL,
+        speed_bound=lambda a, b, r: np.zeros(len(a)),
+    )
+    grid = np.array([0.0, 0.5, 1.0])
+    path = np.array([[[0.0, 3.0, 0.0]], [[0.0, -3.0, 0.0]], [[0.0, -3.0, 0.0]]])
+    (touch,) = prop_touches([still], [((SQUARE,), R_SQ)], [CRATE], grid, np.zeros((1, 3, 3)), path)
+    (c,) = touch.contacts
+    assert (c.with_, c.kind) == ("crate", "prop")
+    assert c.s_start == pytest.approx(2.55 / 12, abs=3e-7)
+    assert c.s_end == pytest.approx(3.45 / 12, abs=3e-7)
+    assert c.max_depth == pytest.approx(0.45, abs=TOL)
+    assert c.s_max_depth == pytest.approx(0.25, abs=TOL / 12)
+    assert touch.best[0] == -c.max_depth
