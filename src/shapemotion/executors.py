@@ -303,7 +303,7 @@ def _recv_upto(sock, n: int, deadline: float) -> tuple[bytes, str]:
 
 
 def _quoted(data: bytes) -> str:
-    """What a peer sent, for one line: its first line if it is text, else its first bytes.
+    r"""What a peer sent, for one line: its first line if it is text, else its first bytes.
 
     >>> _quoted(b"SSH-2.0-OpenSSH_9.6\r\nmore")
     "'SSH-2.0-OpenSSH_9.6'"
