@@ -42,7 +42,8 @@ __all__ = ["S_TOL", "PropTouch", "merged_clearance", "prop_pieces", "prop_touche
 S_TOL = 2.5e-7
 #: Steps narrower than this are not split again (far below any tolerance).
 _MIN_WIDTH = 2.0**-44
-#: At most this many distance evaluations per mover and prop after the first grid.
+#: At most this many distance evaluations per mover and prop: a pair that would
+#: need more (a prop flung far within a sub-step) keeps the contacts found by then.
 _MAX_EVALS = 20_000
 
 
@@ -207,7 +208,8 @@ def prop_touches(tracks, checked, props, grid, mover_poses, prop_poses) -> list[
         for k, (cores, r_p) in enumerate(shapes):
             pp = prop_poses[:, k, :]
             step = np.hypot(*np.diff(pp[:, :2], axis=0).T) + r_p * np.abs(np.diff(pp[:, 2]))
-            rates = (travel + step) / widths
+            # rounded up by far more than the few roundings in these sums
+            rates = (travel + step) / widths * (1.0 + 1e-12)
             centre_d = np.hypot(*(mover_poses[i][:, :2] - pp[:, :2]).T)
             pairs.append(_Pair(t, pieces, grid, rates, pp, cores))
             firsts.append((centre_d, r_m + r_p, float(np.max(travel + step))))
