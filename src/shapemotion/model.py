@@ -74,6 +74,7 @@ LIMITS = MappingProxyType(
         "name_chars": 100,
         "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
         "study_values": 64,  # values of one [study] key (e values, weight lists)
+        "trial_rows": 10_000_000,  # scenes x settings of one [family]: rows stream to disk
         "budget": 1_000_000,  # optimiser evaluations
         "frames": 5_000,  # GIF frames
         "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)

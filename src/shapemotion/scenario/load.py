@@ -11,7 +11,8 @@ This is the boundary: every shape is validated here, once, and every body's
 principal frame and convex pieces are computed here, once
 (:func:`shapemotion.geometry.body_frame` caches them for the run). The keys of each
 table come from :mod:`shapemotion.scenario.keys`; the ``[playback]``, ``[study]`` and
-``[optimize]`` tables are read by :mod:`shapemotion.scenario.tables`.
+``[optimize]`` tables are read by :mod:`shapemotion.scenario.tables`, and ``[family]``
+by :mod:`shapemotion.scenario.family`.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from shapemotion.model import (
 )
 from shapemotion.motion.bspline import check_knots
 from shapemotion.scenario import keys
+from shapemotion.scenario.family import family_table
 from shapemotion.scenario.fields import (
     Bad,
     angle,
@@ -381,7 +383,7 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
     playback = playback_table(top["playback"]) if "playback" in top else Playback()
     study = study_table(top["study"], movers) if "study" in top else None
     optimize = optimize_table(top["optimize"], movers) if "optimize" in top else None
-    return Scenario(
+    scenario = Scenario(
         name=name,
         movers=tuple(movers),
         obstacles=tuple(obstacles),
@@ -392,6 +394,9 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
         optimize=optimize,
         source=source,
     )
+    if "family" in top:  # checked here too, so that `check` and `run` refuse a bad one
+        family_table(top["family"], scenario)
+    return scenario
 
 
 def _entries(top: dict, kind: str, read, names: _Names) -> list:

@@ -73,6 +73,10 @@ def _defs() -> dict:
         "optimize": _object(keys.OPTIMIZE),
         "vary": vary,
         "vary_pose": _object(keys.VARY_POSE, minProperties=1),
+        "family": _object(keys.FAMILY),
+        "family_obstacle": _object(keys.FAMILY_OBSTACLE),
+        "family_jitter": _object(keys.FAMILY_JITTER),
+        "family_settings": _object(keys.FAMILY_SETTINGS, minProperties=1),
     }
 
 

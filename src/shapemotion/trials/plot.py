@@ -1,0 +1,87 @@
+"""``summary.png``: collision rates with their intervals, clearance ECDFs, paired differences."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+__all__ = ["summary_png"]
+
+#: Okabe–Ito hues (as in :mod:`shapemotion.render.palette`), one per setting in turn.
+_HUES = ("#0072B2", "#D55E00", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#F0E442", "#000000")
+
+
+def _rates(ax, summary: dict) -> None:
+    rows = summary["settings"]
+    x = np.arange(len(rows))
+    for i, r in enumerate(rows):
+        rate, ci = r["collision_rate"], r["collision_rate_ci95"]
+        if rate is None:
+            continue
+        err = [[rate - ci[0]], [ci[1] - rate]]
+        ax.bar(i, rate, color=_HUES[i % len(_HUES)], alpha=0.8)
+        ax.errorbar(i, rate, yerr=err, color="black", capsize=4)
+    ax.set_xticks(x, [r["setting"] for r in rows], rotation=20, ha="right", fontsize=8)
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("collision rate (95 % Wilson)")
+    ax.set_title("collisions", fontsize=10)
+
+
+def _ecdfs(ax, summary: dict, clearance: np.ndarray, ran: np.ndarray) -> None:
+    for j, r in enumerate(summary["settings"]):
+        x = np.sort(clearance[j][ran[j] & np.isfinite(clearance[j])])
+        if len(x):
+            y = np.arange(1, len(x) + 1) / len(x)
+            ax.step(x, y, where="post", color=_HUES[j % len(_HUES)], label=r["setting"])
+    ax.axvline(0.0, color="grey", lw=0.8, ls=":")
+    ax.set_xlabel("clearance (negative: penetration)")
+    ax.set_ylabel("share of scenes")
+    ax.set_title("clearance ECDF", fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+
+
+def _differences(ax, summary: dict) -> None:
+    pairs = summary["paired"]
+    if not pairs:
+        ax.text(0.5, 0.5, "one setting: nothing to pair", ha="center", va="center")
+        ax.set_axis_off()
+        return
+    labels = []
+    for i, p in enumerate(pairs):
+        for k, (key, name) in enumerate(
+            (("clearance_difference", "Δ clearance"), ("swept_area_difference", "Δ swept area"))
+        ):
+            mean, ci = p[f"{key}_mean"], p[f"{key}_ci95"]
+            y = 2 * i + k
+            labels.append((y, f"{name}\n{p['setting']}"))
+            if mean is None:
+                continue
+            err = None if ci is None else [[mean - ci[0]], [ci[1] - mean]]
+            ax.errorbar(mean, y, xerr=err, fmt="o", color=_HUES[(i + 1) % len(_HUES)], capsize=4)
+    ax.axvline(0.0, color="grey", lw=0.8, ls=":")
+    ax.set_yticks([y for y, _ in labels], [t for _, t in labels], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel(f"setting − {pairs[0]['baseline']} (mean, 95 % bootstrap)")
+    ax.set_title("paired differences", fontsize=10)
+
+
+def summary_png(summary: dict, cols: dict) -> bytes:
+    """The three panels as PNG bytes (matplotlib's Agg canvas; no display needed)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(13, 4.2), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    a, b, c = fig.subplots(1, 3)
+    _rates(a, summary)
+    _ecdfs(b, summary, cols["clearance"], cols["collided"] >= 0)
+    _differences(c, summary)
+    fig.suptitle(
+        f"{summary['scenario']}: {summary['scenes']} random scenes × "
+        f"{len(summary['settings'])} settings",
+        fontsize=11,
+    )
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()
