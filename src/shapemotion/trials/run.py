@@ -13,6 +13,7 @@ scenes that are missing. Rows do not depend on the executor: scene k is drawn fr
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,6 +81,8 @@ class _Runner:
                     if self.bar is None:
                         self.bar = progress_bar(self.total, self.progress)
                     self.bar.update(1)
+                    if guard.signum is not None:  # a signal swallowed as "unraisable"
+                        raise executors.Terminated(guard.signum)
         finally:  # also on Ctrl-C or SIGTERM: keep every finished row
             with guard.deferred():
                 self.writer.write(finished)
@@ -87,6 +90,27 @@ class _Runner:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+@contextlib.contextmanager
+def _quiet_unraisable() -> Iterator[None]:
+    """Drop a stop signal that Python can only report as "Exception ignored".
+
+    A pool forks for each batch, and a SIGTERM that lands in a fork hook (logging's
+    lock release) is raised where Python swallows exceptions and prints a traceback.
+    The guard has recorded it; the batch loop raises it again at the next result.
+    """
+    default = sys.unraisablehook
+
+    def hook(unraisable):
+        if not isinstance(unraisable.exc_value, executors.Terminated):
+            default(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        sys.unraisablehook = default
 
 
 def _check_options(workers, dask, batch) -> int:
@@ -154,6 +178,7 @@ def run_trials(
             n = _cluster_size(client)
         size = batch or SCENES_PER_WORKER * n
         guard = stack.enter_context(executors.stop_signals())
+        stack.enter_context(_quiet_unraisable())
         with guard.deferred():
             path.parent.mkdir(parents=True, exist_ok=True)
             writer = RowWriter(path, arrow_schema(plan, __version__), keep_from=old)
