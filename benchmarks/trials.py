@@ -49,14 +49,30 @@ def throughput(scenes: int, repeats: int) -> dict:
 
     plan = _plan(scenes)
     rates: dict[int, list[float]] = {1: [], 2: []}
+    cpu: dict[int, list[float]] = {1: [], 2: []}
     for _ in range(repeats):
         for workers in (1, 2):
             with tempfile.TemporaryDirectory() as d:
-                t = time.perf_counter()
+                t, c = time.perf_counter(), _cpu()
                 trials.run_trials(plan, Path(d), workers=workers, batch=scenes)
                 rates[workers].append(plan.family.rows / (time.perf_counter() - t))
+                cpu[workers].append((_cpu() - c) / plan.family.rows)
     one, two = statistics.median(rates[1]), statistics.median(rates[2])
-    return {"runs_per_s_1": one, "runs_per_s_2": two, "ratio": two / one}
+    return {
+        "runs_per_s_1": one,
+        "runs_per_s_2": two,
+        "ratio": two / one,
+        # equal when the pool adds no work: a low ratio is then the other load on the cores
+        "cpu_s_per_run_1": statistics.median(cpu[1]),
+        "cpu_s_per_run_2": statistics.median(cpu[2]),
+    }
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished (joined) children."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def overhead(scenes: int, repeats: int) -> dict:
@@ -138,7 +154,9 @@ def main(argv=None) -> int:
         _memory_child(args.memory_child)
         return 0
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    t = time.perf_counter()
     result = {**memory(), **overhead(4, args.repeats), **throughput(args.scenes, args.repeats)}
+    print(f"load average {os.getloadavg()[0]:.1f} after {time.perf_counter() - t:.0f} s")
     for k, v in result.items():
         print(f"{k}: {v:.4g}")
     ok = result["ratio"] >= 1.8 and result["overhead_median"] <= 0.10

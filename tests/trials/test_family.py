@@ -152,3 +152,18 @@ def test_the_shipped_family_loads_and_pairs_body_e_against_1():
     _, fam = trials.load_family(SHIPPED)
     assert [s.label for s in fam.settings] == ["e=body", "e=1"]
     assert fam.rows == 600
+
+
+def test_family_files_match_the_scenario_schema():
+    import json
+    import tomllib
+
+    import jsonschema
+
+    schema = json.loads((ROOT / "docs" / "scenario.schema.json").read_text(encoding="utf-8"))
+    for path in (SMALL, SHIPPED):
+        jsonschema.validate(tomllib.loads(path.read_text(encoding="utf-8")), schema)
+    bad = tomllib.loads(SMALL.read_text(encoding="utf-8"))
+    bad["family"]["obstacles"][0]["radius"] = [0.2, -1]
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, schema)

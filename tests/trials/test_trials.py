@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -148,10 +149,11 @@ def test_a_cluster_gives_the_rows_of_a_local_run(dask_cluster, tmp_path):  # noq
     assert res.returncode == 0, res.stderr
     assert _rows(remote / "trials.parquet") == _rows(local / "trials.parquet")
     assert len(_rows(local / "trials.parquet")) == 12
-    assert (
-        json.loads((remote / "summary.json").read_text())["settings"]
-        == json.loads((local / "summary.json").read_text())["settings"]
-    )
+    summary = json.loads((remote / "summary.json").read_text())
+    assert summary["settings"] == json.loads((local / "summary.json").read_text())["settings"]
+    schema = json.loads((HERE.parents[1] / "docs" / "trials.schema.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    jsonschema.validate(summary, schema)
 
 
 def test_sigterm_keeps_every_finished_row_and_resume_completes_them(tmp_path):
