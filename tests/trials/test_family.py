@@ -167,3 +167,43 @@ def test_family_files_match_the_scenario_schema():
     bad["family"]["obstacles"][0]["radius"] = [0.2, -1]
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(bad, schema)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--scene", "0"], "--scene: needs -o FILE"),
+        (["--scene", "300", "-o", "{tmp}/s.toml"], "--scene: must be in [0, 299], got 300"),
+        (["--scene", "0", "--setting", "2", "-o", "{tmp}/s.toml"], "--setting: must be in [0, 1]"),
+        (["--out", "{tmp}/o", "--setting", "1"], "--setting: only used with --scene"),
+        (["--out", "{tmp}/o", "--workers", "0"], "--workers: must be >= 1, got 0"),
+        (["--out", "{tmp}/o", "--batch", "0"], "--batch: must be >= 1, got 0"),
+        (["--out", "{tmp}/o", "--swept-rtol", "2"], "--swept-rtol: must be in [1e-6, 1)"),
+        ([], "--out: required (or --scene K -o FILE)"),
+        (["--out", "{tmp}/o", "--dask", "nonsense:///"], "dask: not a usable scheduler address"),
+    ],
+)
+def test_bad_options_exit_2_in_one_line_writing_nothing(tmp_path, capsys, args, message):
+    from shapemotion.cli import main
+
+    argv = ["trials", str(SMALL), *(a.format(tmp=tmp_path) for a in args)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and message in err[0], err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_scene_writes_a_plain_scenario_that_loads_back_to_the_scene(tmp_path):
+    from shapemotion.cli import main
+
+    base, fam = trials.load_family(SMALL)
+    for k, j in ((4, None), (4, 1)):
+        out = tmp_path / f"s{k}{j}.toml"
+        extra = [] if j is None else ["--setting", str(j)]
+        assert main(["trials", str(SMALL), "--scene", str(k), *extra, "-o", str(out)]) == 0
+        sc = load_scenario(out)
+        want = trials.scene(base, fam, k)
+        if j is not None:
+            want = trials.setting_scenario(want, fam, fam.settings[j])
+        assert sc.movers == want.movers and sc.obstacles == want.obstacles
+        assert sc.movers[0].e == (None if j is None else 1.0)
