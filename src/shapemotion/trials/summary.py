@@ -98,6 +98,8 @@ def _bootstrap(d: np.ndarray, seed: int, j: int):
             n_resamples=resamples,
             confidence_level=0.95,
             method="percentile",
+            # resamples per vectorised call: about 10⁶ values (8 MB) at a time
+            batch=max(1, 10**6 // len(d)),
             rng=rng,
         )
     ci = res.confidence_interval
