@@ -1,4 +1,5 @@
-"""``summary.png``: collision rates with their intervals, clearance ECDFs, paired differences."""
+"""``summary.png``: collision rates with their intervals, clearance ECDFs, paired differences
+(clearance and swept area on their own axes: their scales differ)."""
 
 from __future__ import annotations
 
@@ -41,42 +42,38 @@ def _ecdfs(ax, summary: dict, clearance: np.ndarray, ran: np.ndarray) -> None:
     ax.legend(fontsize=7, loc="lower right")
 
 
-def _differences(ax, summary: dict) -> None:
+def _differences(ax, summary: dict, key: str, name: str) -> None:
+    """One measure's mean paired difference per setting, with its bootstrap interval."""
     pairs = summary["paired"]
     if not pairs:
         ax.text(0.5, 0.5, "one setting: nothing to pair", ha="center", va="center")
         ax.set_axis_off()
         return
-    labels = []
     for i, p in enumerate(pairs):
-        for k, (key, name) in enumerate(
-            (("clearance_difference", "Δ clearance"), ("swept_area_difference", "Δ swept area"))
-        ):
-            mean, ci = p[f"{key}_mean"], p[f"{key}_ci95"]
-            y = 2 * i + k
-            labels.append((y, f"{name}\n{p['setting']}"))
-            if mean is None:
-                continue
-            err = None if ci is None else [[mean - ci[0]], [ci[1] - mean]]
-            ax.errorbar(mean, y, xerr=err, fmt="o", color=_HUES[(i + 1) % len(_HUES)], capsize=4)
+        mean, ci = p[f"{key}_mean"], p[f"{key}_ci95"]
+        if mean is None:
+            continue
+        err = None if ci is None else [[mean - ci[0]], [ci[1] - mean]]
+        ax.errorbar(mean, i, xerr=err, fmt="o", color=_HUES[(i + 1) % len(_HUES)], capsize=4)
     ax.axvline(0.0, color="grey", lw=0.8, ls=":")
-    ax.set_yticks([y for y, _ in labels], [t for _, t in labels], fontsize=7)
-    ax.invert_yaxis()
-    ax.set_xlabel(f"setting − {pairs[0]['baseline']} (mean, 95 % bootstrap)")
-    ax.set_title("paired differences", fontsize=10)
+    ax.set_yticks(range(len(pairs)), [p["setting"] for p in pairs], fontsize=8)
+    ax.set_ylim(len(pairs) - 0.5, -0.5)
+    ax.set_xlabel(f"{name}: setting − {pairs[0]['baseline']}")
+    ax.set_title(f"paired {name} (mean, 95 % bootstrap)", fontsize=10)
 
 
 def summary_png(summary: dict, cols: dict) -> bytes:
-    """The three panels as PNG bytes (matplotlib's Agg canvas; no display needed)."""
+    """The four panels as PNG bytes (matplotlib's Agg canvas; no display needed)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(13, 4.2), dpi=100, layout="constrained")
+    fig = Figure(figsize=(15, 4.2), dpi=100, layout="constrained")
     FigureCanvasAgg(fig)
-    a, b, c = fig.subplots(1, 3)
+    a, b, c, d = fig.subplots(1, 4, width_ratios=(1, 1.3, 1, 1))
     _rates(a, summary)
     _ecdfs(b, summary, cols["clearance"], cols["collided"] >= 0)
-    _differences(c, summary)
+    _differences(c, summary, "clearance_difference", "Δ clearance")
+    _differences(d, summary, "swept_area_difference", "Δ swept area")
     fig.suptitle(
         f"{summary['scenario']}: {summary['scenes']} random scenes × "
         f"{len(summary['settings'])} settings",
