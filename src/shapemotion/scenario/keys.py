@@ -29,6 +29,12 @@ from shapemotion.model import (
 )
 
 __all__ = [
+    "FAMILY",
+    "FAMILY_JITTER",
+    "FAMILY_OBSTACLE",
+    "FAMILY_OBSTACLE_TYPES",
+    "FAMILY_POLYGON_SHAPES",
+    "FAMILY_SETTINGS",
     "MOVER",
     "OBSTACLE_EXTRA",
     "OPTIMIZE",
@@ -177,6 +183,12 @@ TOP = (
     ),
     Key("study", {"$ref": "#/$defs/study"}, "table", "a grid of motion settings to compare"),
     Key("optimize", {"$ref": "#/$defs/optimize"}, "table", "an optimisation problem"),
+    Key(
+        "family",
+        {"$ref": "#/$defs/family"},
+        "table",
+        "random scenes around this one, for `shapemotion trials` (docs/trials.md)",
+    ),
 )
 
 MOVER = (
@@ -435,6 +447,17 @@ OPTIMIZE = (
     ),
 )
 
+# The [family] tables (shapemotion trials) live in their own module, which reads the value
+# schemas above: imported here, after them.
+from shapemotion.scenario.family_keys import (  # noqa: E402
+    FAMILY,
+    FAMILY_JITTER,
+    FAMILY_OBSTACLE,
+    FAMILY_OBSTACLE_TYPES,
+    FAMILY_POLYGON_SHAPES,
+    FAMILY_SETTINGS,
+)
+
 #: The tables that docs/scenarios.md shows as generated key tables, by name.
 TABLES = MappingProxyType(
     {
@@ -445,6 +468,10 @@ TABLES = MappingProxyType(
         "study": STUDY,
         "optimize": OPTIMIZE,
         "optimize.vary": VARY,
+        "family": FAMILY,
+        "family.obstacles": FAMILY_OBSTACLE,
+        "family.jitter": FAMILY_JITTER,
+        "family.settings": FAMILY_SETTINGS,
     }
 )
 
