@@ -1,11 +1,35 @@
-"""The one blending engine behind casteljau, bspline and through (docs/math.md).
+"""The one blending engine behind casteljau, bspline, through and the fit (docs/math.md).
 
 Every motion kind is a triangle of two-pose blends: de Casteljau blends neighbours at
-the parameter ``s``, de Boor at a knot-dependent local parameter ``α``. This module runs
-that triangle, vectorised over samples, in forward mode: each quantity is a *jet*, the
-list ``[value, d/ds, d²/ds²]`` truncated at the requested order, so the exact first and
-second derivatives come out of the same pass as the pose (docs/math.md, "Derivatives").
-At order 0 a jet is a one-element list and the pass costs what the plain recursion costs.
+the parameter ``s``, de Boor at a knot-dependent local parameter ``α``. This module writes
+that triangle once — Eq. (25) in :func:`interpolants_of`, Eq. (30) in ``_components``, the
+pair rule in ``_pair`` — over an abstract *number type*, and runs it, vectorised over
+samples, on two of them:
+
+- :class:`FloatJets` (the motion functions): each quantity is the list
+  ``[value, d/ds, d²/ds²]`` truncated at the requested order, so the exact first and second
+  derivatives come out of the same pass as the pose (docs/math.md, "Derivatives"). At
+  order 0 a jet is a one-element list and the pass costs what the plain recursion costs;
+- the fit's dual numbers (``fit._jacobian``): a value with its gradient over the control
+  data.
+
+The number-type protocol. A number type is an object ``alg`` with these callables, each
+acting elementwise on numbers whose arrays have the control poses along the first axis
+(shape ``(rows, ...)``); the local parameter α may be a plain operand of ``mul``:
+
+- ``add(a, b)``, ``sub(a, b)``, ``mul(a, b)``, ``div(a, b)``, ``sqrt(a)``, ``cos(a)`` and
+  ``cos_sin(a) -> (cos a, sin a)``;
+- ``affine(a, k, c) = a·k + c``, ``plus(a, c) = c + a`` and ``minus_from(c, a) = c − a``
+  for float constants;
+- ``blend_theta(a, b, α)``: θ's homogeneous blend, ``(1 − α)·a + α·b`` for its value (the
+  rounding of Eq. (30) that the plain recursion had, which the golden reports keep);
+- ``rows(a, lo, hi)``: the rows ``lo:hi``; ``levels(a)``: the number of rows;
+- ``value(a)``: the plain float values, for the denominator test.
+
+An interval jet type (``motion.enclosure.Jet``) plugs in with ``div(a, b) = a·b.recip()``,
+``cos_sin`` from its ``cos``/``sin``, ``rows`` as ``a[lo:hi]`` and ``value`` the lower
+ends; its range facts (``meet``: f_x in [0, 1], the pair rule's convex ratios in [0, 1])
+then come as an optional hook, which the float and dual types do not need.
 
 Two blend rules:
 
@@ -22,7 +46,18 @@ import numpy as np
 from shapemotion.errors import DenominatorError
 from shapemotion.motion._checks import check_finite
 
-__all__ = ["CHUNK", "W_MIN_REL", "assemble", "chunked", "finish", "interpolant_jets", "run"]
+__all__ = [
+    "CHUNK",
+    "W_MIN_REL",
+    "FloatJets",
+    "assemble",
+    "chunked",
+    "finish",
+    "interpolant_jets",
+    "interpolants_of",
+    "run",
+    "triangle",
+]
 
 #: A running weight at or below this fraction of the largest weight is taken as
 #: vanished: the pose would be at (or numerically near) infinity.
@@ -128,20 +163,76 @@ def _rows(jet, lo, hi):
     return [None if v is None else v[lo:hi] for v in jet]
 
 
-def interpolant_jets(alpha, theta12, e2):
-    """Jets of ``f_x(α)`` and ``f_y(α)`` of Eq. (25) for one level of blends.
+def _blend_theta(a, b, alpha):
+    """θ's blend: the value as (1 − α)·a + α·b, the form (and rounding) of Eq. (30)'s
+    third line in the plain recursion; the derivatives from the cheaper a + (b − a)·α."""
+    value = a[0] * (1.0 - alpha[0]) + b[0] * alpha[0]
+    if len(a) == 1:
+        return [value]
+    return [value, *_lerp(a, b, alpha)[1:]]
+
+
+class FloatJets:
+    """The number type of the motion functions: jets ``[v, v', v'']`` of float arrays.
+
+    One instance of the protocol :func:`triangle` runs on (see the module docstring).
+    A derivative that is identically zero is None, and the operations skip it.
+    """
+
+    add = staticmethod(_add)
+    sub = staticmethod(_sub)
+    mul = staticmethod(_mul)
+    div = staticmethod(_div)
+    sqrt = staticmethod(_sqrt)
+    cos = staticmethod(_cos_jet)
+    cos_sin = staticmethod(_cos_sin)
+    rows = staticmethod(_rows)
+    blend_theta = staticmethod(_blend_theta)
+
+    @staticmethod
+    def affine(a, scale, offset):
+        """``a·scale + offset`` for float constants (a derivative only scales)."""
+        return [a[0] * scale + offset, *(None if v is None else v * scale for v in a[1:])]
+
+    @staticmethod
+    def plus(a, k):
+        """``a + k`` for a float constant k."""
+        return [k + a[0], *a[1:]]
+
+    @staticmethod
+    def minus_from(k, a):
+        """``k − a`` for a float constant k."""
+        return [k - a[0], *_neg(a[1:])]
+
+    @staticmethod
+    def value(a):
+        """The plain value (float array), for the denominator test."""
+        return a[0]
+
+    @staticmethod
+    def levels(a):
+        """The triangle's height: the number of control poses along the first axis."""
+        return a[0].shape[0]
+
+
+def interpolants_of(alg, alpha, theta12, e2):
+    """``f_x(α)``, ``f_y(α)`` of Eq. (25) in the number type ``alg``, for one level.
 
     ``c = (1 − e²) sin²(θ12/2) = (1 − e²)(1 − cos θ12)/2`` carries the s-dependence of
     θ12 at levels ≥ 2; both square-root arguments stay ≥ e²/(e² + c) > 0 for α in [0, 1],
     so the derivatives have no singularity (docs/math.md, "Derivatives").
     """
     hq = 0.5 * (1.0 - e2)
-    co = _cos_jet(theta12)
-    c = [co[0] * -hq + hq] + [_zm(-hq, v) for v in co[1:]]
-    m = _mul(_mul(alpha, alpha), c)
-    fx = _mul(alpha, _sqrt(_div([e2 + m[0], *m[1:]], [e2 + c[0], *c[1:]])))
-    fy = _mul(alpha, _sqrt(_div([1.0 - m[0], *_neg(m[1:])], [1.0 - c[0], *_neg(c[1:])])))
+    c = alg.affine(alg.cos(theta12), -hq, hq)
+    m = alg.mul(alg.mul(alpha, alpha), c)
+    fx = alg.mul(alpha, alg.sqrt(alg.div(alg.plus(m, e2), alg.plus(c, e2))))
+    fy = alg.mul(alpha, alg.sqrt(alg.div(alg.minus_from(1.0, m), alg.minus_from(1.0, c))))
     return fx, fy
+
+
+def interpolant_jets(alpha, theta12, e2):
+    """Jets of ``f_x(α)`` and ``f_y(α)`` of Eq. (25): :func:`interpolants_of` on floats."""
+    return interpolants_of(FloatJets, alpha, theta12, e2)
 
 
 def _check_denominator(wy, w_min, level, where, s):
@@ -152,68 +243,89 @@ def _check_denominator(wy, w_min, level, where, s):
         raise DenominatorError("y", level, pair, float(s[j]), float(wy[i, j]), span=span)
 
 
-def _components(x, y, t, w, alpha_of, e2, order, where, s):
+def _components(alg, x, y, t, w, alpha_of, e2, check):
     """Eq. (30): per-component running weights in one fixed frame."""
-    zero = [None] * order
-    wx = [w, *zero]
-    wy, wt = wx, wx
-    hx, hy, ht = [w * x, *zero], [w * y, *zero], [w * t, *zero]
-    theta = [t, *zero]
-    w_min = W_MIN_REL * float(np.max(w))
-    for level in range(1, x.shape[0]):
+    mul, rows = alg.mul, alg.rows
+    wx = wy = wt = w
+    hx, hy, ht = mul(w, x), mul(w, y), mul(w, t)
+    theta = t
+    for level in range(1, alg.levels(x)):
         alpha = alpha_of(level)
-        fx, fy = interpolant_jets(alpha, _sub(_rows(theta, 1, None), _rows(theta, 0, -1)), e2)
-        hx, wx = _blend_pair(hx, fx), _blend_pair(wx, fx)
-        hy, wy = _blend_pair(hy, fy), _blend_pair(wy, fy)
-        ht, wt = _blend_theta(ht, alpha), _blend_theta(wt, alpha)
-        _check_denominator(wy[0], w_min, level, where, s)
-        theta = _div(ht, wt)
-    return _div(hx, wx), _div(hy, wy), theta
+        theta12 = alg.sub(rows(theta, 1, None), rows(theta, 0, -1))
+        fx, fy = interpolants_of(alg, alpha, theta12, e2)
+        hx, wx = _blend_pair(alg, hx, fx), _blend_pair(alg, wx, fx)
+        hy, wy = _blend_pair(alg, hy, fy), _blend_pair(alg, wy, fy)
+        ht = alg.blend_theta(rows(ht, 0, -1), rows(ht, 1, None), alpha)
+        wt = alg.blend_theta(rows(wt, 0, -1), rows(wt, 1, None), alpha)
+        if check is not None:
+            check(level, alg.value(wy))
+        theta = alg.div(ht, wt)
+    return alg.div(hx, wx), alg.div(hy, wy), theta
 
 
-def _blend_pair(h, f):
-    return _lerp(_rows(h, 0, -1), _rows(h, 1, None), f)
+def _blend_pair(alg, h, f):
+    a, b = alg.rows(h, 0, -1), alg.rows(h, 1, None)
+    return alg.add(a, alg.mul(alg.sub(b, a), f))
 
 
-def _blend_theta(h, alpha):
-    """θ's blend: the value as (1 − α)·a + α·b, the form (and rounding) of Eq. (30)'s
-    third line in the plain recursion; the derivatives from the cheaper a + (b − a)·α."""
-    a, b = _rows(h, 0, -1), _rows(h, 1, None)
-    value = a[0] * (1.0 - alpha[0]) + b[0] * alpha[0]
-    if len(h) == 1:
-        return [value]
-    return [value, *_lerp(a, b, alpha)[1:]]
-
-
-def _pair(x, y, t, w, alpha_of, e2, order, where, s):
+def _pair(alg, x, y, t, w, alpha_of, e2, check):
     """Frame "pair": one weight per pose, each blend in its first pose's principal frame."""
-    zero = [None] * order
-    px, py, th, wj = [x, *zero], [y, *zero], [t, *zero], [w, *zero]
-    w_min = W_MIN_REL * float(np.max(w))
-    for level in range(1, x.shape[0]):
+    add, sub, mul, div, rows = alg.add, alg.sub, alg.mul, alg.div, alg.rows
+    px, py, th, wj = x, y, t, w
+    for level in range(1, alg.levels(x)):
         alpha = alpha_of(level)
-        ax, ay, ta, wa = (_rows(v, 0, -1) for v in (px, py, th, wj))
-        bx, by, tb, wb = (_rows(v, 1, None) for v in (px, py, th, wj))
-        t12 = _sub(tb, ta)
-        fx, fy = interpolant_jets(alpha, t12, e2)
-        co, si = _cos_sin(ta)
-        dx, dy = _sub(bx, ax), _sub(by, ay)
-        du = _add(_mul(co, dx), _mul(si, dy))  # the pair's offset along U of pose a
-        dv = _sub(_mul(co, dy), _mul(si, dx))  # ... and along V
-        dw = _sub(wb, wa)
-        wu, wv = _add(wa, _mul(dw, fx)), _add(wa, _mul(dw, fy))
-        _check_denominator(wv[0], w_min, level, where, s)
-        u = _div(_mul(_mul(wb, fx), du), wu)
-        v = _div(_mul(_mul(wb, fy), dv), wv)
-        wj = _add(wa, _mul(dw, alpha))  # third line of Eq. (30), one weight per pose
-        th = _add(ta, _div(_mul(_mul(wb, alpha), t12), wj))
-        px = _add(ax, _sub(_mul(co, u), _mul(si, v)))
-        py = _add(ay, _add(_mul(si, u), _mul(co, v)))
+        ax, ay, ta, wa = (rows(v, 0, -1) for v in (px, py, th, wj))
+        bx, by, tb, wb = (rows(v, 1, None) for v in (px, py, th, wj))
+        t12 = sub(tb, ta)
+        fx, fy = interpolants_of(alg, alpha, t12, e2)
+        co, si = alg.cos_sin(ta)
+        dx, dy = sub(bx, ax), sub(by, ay)
+        du = add(mul(co, dx), mul(si, dy))  # the pair's offset along U of pose a
+        dv = sub(mul(co, dy), mul(si, dx))  # ... and along V
+        dw = sub(wb, wa)
+        wu, wv = add(wa, mul(dw, fx)), add(wa, mul(dw, fy))
+        if check is not None:
+            check(level, alg.value(wv))
+        u = div(mul(mul(wb, fx), du), wu)
+        v = div(mul(mul(wb, fy), dv), wv)
+        wj = add(wa, mul(dw, alpha))  # third line of Eq. (30), one weight per pose
+        th = add(ta, div(mul(mul(wb, alpha), t12), wj))
+        px = add(ax, sub(mul(co, u), mul(si, v)))
+        py = add(ay, add(mul(si, u), mul(co, v)))
     return px, py, th
 
 
+def triangle(alg, x, y, t, w, alpha_of, e2, *, pair_frame, check=None):
+    """The blend triangle (Eqs. 25, 27–30, or the pair rule) in any number type.
+
+    Parameters
+    ----------
+    alg : number-type protocol
+        The operations of the module docstring (:class:`FloatJets`, the fit's duals).
+    x, y, t, w : numbers of ``alg`` over arrays of shape (p+1, ...)
+        Level 0: control coordinates in the blending frame, angles and weights; the first
+        axis indexes the control poses of the triangle.
+    alpha_of : callable
+        ``alpha_of(level)`` gives that level's local parameters, shape (p+1−level, ...),
+        as numbers ``alg.mul`` accepts.
+    e2 : float
+        ``e²``.
+    pair_frame : bool
+        Use the "pair" rule instead of per-component weights.
+    check : callable, optional
+        ``check(level, w)`` with the plain values of the level's y (or v) running
+        weights, shape (p+1−level, ...): raises where a denominator vanished.
+
+    Returns
+    -------
+    x, y, theta : numbers of ``alg`` over arrays of shape (1, ...)
+    """
+    rule = _pair if pair_frame else _components
+    return rule(alg, x, y, t, w, alpha_of, e2, check)
+
+
 def run(x, y, t, w, alpha_of, e2, *, pair_frame, order, where, s):
-    """Run the blend triangle on one block of samples.
+    """Run the blend triangle on one block of samples, in float jets.
 
     Parameters
     ----------
@@ -237,8 +349,23 @@ def run(x, y, t, w, alpha_of, e2, *, pair_frame, order, where, s):
     -------
     x, y, theta : jets of arrays of shape (K,)
     """
-    rule = _pair if pair_frame else _components
-    out = rule(x, y, t, w, alpha_of, e2, order, where, s)
+    zero = [None] * order
+    w_min = W_MIN_REL * float(np.max(w))
+
+    def check(level, wy):
+        _check_denominator(wy, w_min, level, where, s)
+
+    out = triangle(
+        FloatJets,
+        [x, *zero],
+        [y, *zero],
+        [t, *zero],
+        [w, *zero],
+        alpha_of,
+        e2,
+        pair_frame=pair_frame,
+        check=check,
+    )
     return tuple(
         [np.zeros(s.shape) if v is None else np.broadcast_to(v[0], s.shape) for v in jet]
         for jet in out
