@@ -1,33 +1,45 @@
 """Exact derivatives of a motion's poses with respect to its control data.
 
 The motion package carries derivatives with respect to ``s`` (its jets); a fit needs
-them with respect to the control poses and weights. This module runs the same de Boor
-triangle of two-pose blends (Eq. 25 inside de Boor's recursion, Eq. 30 weights, the
-three frames of docs/math.md) in forward mode over *many* directions at once: every
-quantity is a value with a gradient row over the local seeds, ``4·(p+1)`` (x, y, θ, w of
-the ``p+1`` control poses a sample depends on) plus 3 for the pose of the "start" frame.
-A sample depends on at most those, so the cost per sample grows with the degree, not
-with the number of control poses.
+them with respect to the control poses and weights. This module runs the motion engine's
+own blend triangle (:func:`shapemotion.motion._engine.triangle`: Eq. 25 inside de Boor's
+recursion, Eq. 30 weights, the three frames of docs/math.md) on *dual numbers* over many
+directions at once: every quantity is a value with a gradient row over the local seeds,
+``4·(p+1)`` (x, y, θ, w of the ``p+1`` control poses a sample depends on) plus 3 for the
+pose of the "start" frame. A sample depends on at most those, so the cost per sample
+grows with the degree, not with the number of control poses.
 
-Why not reuse the motion engine: its jets seed only ``s``, and it is private to the
-motion package; why not finite differences: they lose half the digits and cost one
-motion evaluation per unknown (benchmarks/fit.py measures both).
+Why not finite differences: they lose half the digits and cost one motion evaluation per
+unknown (benchmarks/fit.py measures both).
 """
 
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 
-__all__ = ["pose_jacobian"]
+from shapemotion.motion._engine import triangle
+from shapemotion.motion.bspline import knot_span, span_alpha, span_tables
+
+__all__ = ["DualNumbers", "pose_jacobian"]
 
 
 class _Dual:
-    """A value ``v`` of shape (K,) with its gradient ``g`` of shape (K, G)."""
+    """A value ``v`` of shape S with its gradient ``g`` of shape S + (G,).
+
+    The other operand of an operation may be a plain array or float (no gradient).
+    """
 
     __slots__ = ("g", "v")
+    # numpy must hand ``array * dual`` to __rmul__ instead of looping over the array
+    __array_ufunc__ = None
 
     def __init__(self, v, g):
         self.v, self.g = v, g
+
+    def __getitem__(self, k):
+        return _Dual(self.v[k], self.g[k])
 
     def __add__(self, o):
         if isinstance(o, _Dual):
@@ -49,7 +61,7 @@ class _Dual:
 
     def __mul__(self, o):
         if isinstance(o, _Dual):
-            return _Dual(self.v * o.v, self.g * o.v[:, None] + o.g * self.v[:, None])
+            return _Dual(self.v * o.v, self.g * o.v[..., None] + o.g * self.v[..., None])
         o = np.asarray(o)
         return _Dual(self.v * o, self.g * o[..., None])
 
@@ -58,13 +70,13 @@ class _Dual:
     def __truediv__(self, o):
         if isinstance(o, _Dual):
             q = self.v / o.v
-            return _Dual(q, (self.g - o.g * q[:, None]) / o.v[:, None])
+            return _Dual(q, (self.g - o.g * q[..., None]) / o.v[..., None])
         o = np.asarray(o)
         return _Dual(self.v / o, self.g / o[..., None])
 
     def chain(self, f, df):
         """``f(self)`` given the values ``f`` and ``df`` of a scalar function's derivative."""
-        return _Dual(f, self.g * df[:, None])
+        return _Dual(f, self.g * df[..., None])
 
 
 def _sqrt(d: _Dual) -> _Dual:
@@ -72,85 +84,72 @@ def _sqrt(d: _Dual) -> _Dual:
     return d.chain(r, 0.5 / r)
 
 
+def _cos(d: _Dual) -> _Dual:
+    return d.chain(np.cos(d.v), -np.sin(d.v))
+
+
 def _cos_sin(d: _Dual) -> tuple[_Dual, _Dual]:
     c, s = np.cos(d.v), np.sin(d.v)
     return d.chain(c, -s), d.chain(s, c)
 
 
-def _f_xy(alpha, theta12: _Dual, e2: float) -> tuple[_Dual, _Dual]:
-    """``f_x(α), f_y(α)`` of Eq. (25) with ``c = (1 − e²) sin²(θ12/2)`` (α has no gradient)."""
-    co, _ = _cos_sin(theta12)
-    c = (1.0 - co) * (0.5 * (1.0 - e2))
-    m = c * (alpha * alpha)
-    fx = _sqrt((m + e2) / (c + e2)) * alpha
-    fy = _sqrt((1.0 - m) / (1.0 - c)) * alpha
-    return fx, fy
+class DualNumbers:
+    """Dual numbers as a number type of the engine's protocol (``motion._engine``).
+
+    Operations are those of the values, so the values run through the triangle round
+    exactly as the float engine's; the gradients follow by the chain rule.
+    """
+
+    add = staticmethod(operator.add)
+    sub = staticmethod(operator.sub)
+    mul = staticmethod(operator.mul)
+    div = staticmethod(operator.truediv)
+    sqrt = staticmethod(_sqrt)
+    cos = staticmethod(_cos)
+    cos_sin = staticmethod(_cos_sin)
+
+    @staticmethod
+    def affine(a, scale, offset):
+        return a * scale + offset
+
+    @staticmethod
+    def plus(a, k):
+        return k + a
+
+    @staticmethod
+    def minus_from(k, a):
+        return k - a
+
+    @staticmethod
+    def blend_theta(a, b, alpha):
+        return a * (1.0 - alpha) + b * alpha
+
+    @staticmethod
+    def rows(a, lo, hi):
+        return a[lo:hi]
+
+    @staticmethod
+    def levels(a):
+        return a.v.shape[0]
+
+    @staticmethod
+    def value(a):
+        return a.v
 
 
-def _lerp(a: _Dual, b: _Dual, f) -> _Dual:
-    return a + (b - a) * f
+def _seeded(values, cols, size):
+    """Duals of ``values`` (shape (R, K)) seeded on gradient column ``cols[r]`` per row."""
+    g = np.zeros((*values.shape, size))
+    g[np.arange(values.shape[0]), :, cols] = 1.0
+    return _Dual(np.ascontiguousarray(values, dtype=np.float64), g)
 
 
-def _components(xs, ys, ts, ws, alphas, e2):
-    """Eq. (30): homogeneous x, y, θ with a running weight each, in one fixed frame."""
-    hx = [w * x for w, x in zip(ws, xs, strict=True)]
-    hy = [w * y for w, y in zip(ws, ys, strict=True)]
-    ht = [w * t for w, t in zip(ws, ts, strict=True)]
-    wx, wy, wt = list(ws), list(ws), list(ws)
-    theta = list(ts)
-    for alpha in alphas:
-        new = {k: [] for k in ("hx", "wx", "hy", "wy", "ht", "wt")}
-        for i, a in enumerate(alpha):
-            fx, fy = _f_xy(a, theta[i + 1] - theta[i], e2)
-            for key, h, f in (
-                ("hx", hx, fx),
-                ("wx", wx, fx),
-                ("hy", hy, fy),
-                ("wy", wy, fy),
-                ("ht", ht, a),
-                ("wt", wt, a),
-            ):
-                new[key].append(_lerp(h[i], h[i + 1], f))
-        hx, wx, hy, wy, ht, wt = (new[k] for k in ("hx", "wx", "hy", "wy", "ht", "wt"))
-        theta = [h / w for h, w in zip(ht, wt, strict=True)]
-    return hx[0] / wx[0], hy[0] / wy[0], theta[0]
-
-
-def _pair(xs, ys, ts, ws, alphas, e2):
-    """Frame "pair": one weight per pose, each blend along its first pose's own axes."""
-    px, py, th, wj = list(xs), list(ys), list(ts), list(ws)
-    for alpha in alphas:
-        nx, ny, nt, nw = [], [], [], []
-        for i, a in enumerate(alpha):
-            t12 = th[i + 1] - th[i]
-            fx, fy = _f_xy(a, t12, e2)
-            co, si = _cos_sin(th[i])
-            dx, dy = px[i + 1] - px[i], py[i + 1] - py[i]
-            du, dv = co * dx + si * dy, co * dy - si * dx
-            dw = wj[i + 1] - wj[i]
-            u = wj[i + 1] * fx * du / (wj[i] + dw * fx)
-            v = wj[i + 1] * fy * dv / (wj[i] + dw * fy)
-            w_new = wj[i] + dw * a
-            nt.append(th[i] + wj[i + 1] * a * t12 / w_new)
-            nx.append(px[i] + co * u - si * v)
-            ny.append(py[i] + si * u + co * v)
-            nw.append(w_new)
-        px, py, th, wj = nx, ny, nt, nw
-    return px[0], py[0], th[0]
-
-
-def _alphas(s, t, span, p):
-    """De Boor's local parameters per level: ``alphas[r−1][i]`` of shape (K,)."""
-    out = []
-    for r in range(1, p + 1):
-        level = []
-        for i in range(p + 1 - r):
-            j = span - p + r + i  # the knot index of this blend's left end
-            lo, hi = t[j], t[j + p + 1 - r]
-            width = np.where(hi > lo, hi - lo, 1.0)
-            level.append(np.where(hi > lo, (s - lo) / width, 0.0))
-        out.append(level)
-    return out
+def _relative(bx, by, bt, cb, sb, xs, ys, ts):
+    """Poses in the base's frame, as ``poses.relative`` computes them (``inverse`` then
+    ``compose``), so that the values round as the motion functions' do."""
+    ix, iy = -(cb * bx + sb * by), -(-sb * bx + cb * by)
+    ci, si = _cos_sin(-bt)
+    return ix + ci * xs - si * ys, iy + si * xs + ci * ys, -bt + ts
 
 
 def pose_jacobian(control, s, *, e, weights, degree, knots, frame):
@@ -188,36 +187,39 @@ def pose_jacobian(control, s, *, e, weights, degree, knots, frame):
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
     p, count, k = int(degree), control.shape[0], s.shape[0]
-    span = np.clip(np.searchsorted(knots, s, side="right") - 1, p, count - 1)
+    knots = np.asarray(knots, dtype=np.float64)
+    span = knot_span(knots, s, count, p)
     start = frame == "start"
-    g = 4 * (p + 1) + (3 if start else 0)
-    eye = np.eye(g)
-
-    def seed(value, col):
-        return _Dual(np.broadcast_to(value, (k,)).astype(np.float64), np.tile(eye[col], (k, 1)))
-
-    idx = [span - p + l for l in range(p + 1)]
-    xs = [seed(control[j, 0], 4 * l) for l, j in enumerate(idx)]
-    ys = [seed(control[j, 1], 4 * l + 1) for l, j in enumerate(idx)]
-    ts = [seed(control[j, 2], 4 * l + 2) for l, j in enumerate(idx)]
-    ws = [seed(weights[j], 4 * l + 3) for l, j in enumerate(idx)]
+    size = 4 * (p + 1) + (3 if start else 0)
+    idx = span + np.arange(-p, 1)[:, None]  # (p+1, K): the poses each sample blends
+    lanes = 4 * np.arange(p + 1)
+    xs, ys, ts = (_seeded(control[idx, c], lanes + c, size) for c in range(3))
+    ws = _seeded(np.asarray(weights, dtype=np.float64)[idx], lanes + 3, size)
     if start:  # blend in the frame of control pose 0, seeded on its own columns
-        bx, by, bt = (seed(control[0, c], 4 * (p + 1) + c) for c in range(3))
+        bx, by, bt = (
+            _seeded(np.full((1, k), control[0, c]), [4 * (p + 1) + c], size) for c in range(3)
+        )
         cb, sb = _cos_sin(bt)
-        rel = [((x - bx), (y - by)) for x, y in zip(xs, ys, strict=True)]
-        xs = [cb * dx + sb * dy for dx, dy in rel]
-        ys = [cb * dy - sb * dx for dx, dy in rel]
-        ts = [t - bt for t in ts]
-    rule = _pair if frame == "pair" else _components
-    x, y, th = rule(xs, ys, ts, ws, _alphas(s, knots, span, p), float(e) ** 2)
+        xs, ys, ts = _relative(bx, by, bt, cb, sb, xs, ys, ts)
+    tables = span_tables(knots, count, p)
+    x, y, th = triangle(
+        DualNumbers,
+        xs,
+        ys,
+        ts,
+        ws,
+        lambda level: span_alpha(tables, span, s, level)[0],
+        float(e) ** 2,
+        pair_frame=frame == "pair",
+    )
     if start:
         x, y, th = bx + cb * x - sb * y, by + sb * x + cb * y, th + bt
-    poses = np.stack([x.v, y.v, th.v], axis=1)
-    grads = np.stack([x.g, y.g, th.g], axis=1)  # (K, 3, G)
+    poses = np.stack([x.v[0], y.v[0], th.v[0]], axis=1)
+    grads = np.stack([x.g[0], y.g[0], th.g[0]], axis=1)  # (K, 3, G)
     jac = np.zeros((k, 3, count, 4))
     rows = np.arange(k)
-    for l, j in enumerate(idx):
-        jac[rows, :, j, :] += grads[:, :, 4 * l : 4 * l + 4]
+    for lane in range(p + 1):
+        jac[rows, :, idx[lane], :] += grads[:, :, 4 * lane : 4 * lane + 4]
     if start:
         jac[:, :, 0, :3] += grads[:, :, 4 * (p + 1) :]
     return poses, jac

@@ -18,7 +18,14 @@ from shapemotion.motion._checks import check_control, check_frame, check_order, 
 from shapemotion.motion.casteljau import blend_frame
 from shapemotion.motion.interpolants import check_e, check_s
 
-__all__ = ["bspline", "check_knots", "clamped_uniform_knots"]
+__all__ = [
+    "bspline",
+    "check_knots",
+    "clamped_uniform_knots",
+    "knot_span",
+    "span_alpha",
+    "span_tables",
+]
 
 
 def clamped_uniform_knots(count: int, degree: int) -> np.ndarray:
@@ -75,10 +82,11 @@ def check_knots(knots, count: int, degree: int, name: str = "knots") -> np.ndarr
     return t
 
 
-def _span_tables(t: np.ndarray, count: int, p: int):
+def span_tables(t: np.ndarray, count: int, p: int) -> dict:
     """Per span k and level r: the blends' knot origins and 1/lengths, shape (p+1−r, n+1).
 
-    Precomputing per span (not per sample) leaves two small gathers per level.
+    Precomputing per span (not per sample) leaves two small gathers per level
+    (:func:`span_alpha`). An empty span (a repeated knot) gets 1/length 0.
     """
     k = np.arange(count)
     tables = {}
@@ -90,6 +98,33 @@ def _span_tables(t: np.ndarray, count: int, p: int):
             inv = np.where(hi > lo, 1.0 / np.where(hi > lo, hi - lo, 1.0), 0.0)
         tables[r] = (lo, inv)
     return tables
+
+
+def span_alpha(tables: dict, span: np.ndarray, s: np.ndarray, level: int):
+    """De Boor's local parameters ``α = (s − t_i)/(t_{i+p+1−r} − t_i)`` of one level.
+
+    Parameters
+    ----------
+    tables : dict
+        :func:`span_tables` of the knots.
+    span : ndarray of int, shape (K,)
+        The knot span of each sample.
+    s : ndarray, shape (K,)
+    level : int
+        r, from 1 to p.
+
+    Returns
+    -------
+    alpha, dalpha_ds : ndarray, shape (p+1−r, K)
+    """
+    lo_r, inv_r = tables[level]
+    inv = np.take(inv_r, span, axis=1)
+    return (s - np.take(lo_r, span, axis=1)) * inv, inv
+
+
+def knot_span(t: np.ndarray, s: np.ndarray, count: int, p: int) -> np.ndarray:
+    """The span ``k`` with ``t_k <= s < t_{k+1}`` (the last non-empty one at s = 1)."""
+    return np.clip(np.searchsorted(t, s, side="right") - 1, p, count - 1)
 
 
 def bspline(
@@ -177,20 +212,18 @@ class _Blocks:
         self.cols = [np.ascontiguousarray(local[:, c]) for c in range(3)]
         self.w, self.t, self.p, self.e2, self.order, self.base = w, t, p, e * e, order, base
         self.pair = frame == "pair"
-        self.tables = _span_tables(t, local.shape[0], p)
+        self.tables = span_tables(t, local.shape[0], p)
         self.offsets = np.arange(-p, 1)[:, None]
 
     def __call__(self, sb, lo):
         p, order, tables = self.p, self.order, self.tables
-        span = np.clip(np.searchsorted(self.t, sb, side="right") - 1, p, len(self.w) - 1)
+        span = knot_span(self.t, sb, len(self.w), p)
         idx = span + self.offsets
         # np.take rather than fancy indexing: the same gather, several times faster
         x, y, th = (np.take(col, idx) for col in self.cols)
 
         def alpha_of(r):
-            lo_r, inv_r = tables[r]
-            inv = np.take(inv_r, span, axis=1)
-            return [(sb - np.take(lo_r, span, axis=1)) * inv, inv, None][: order + 1]
+            return [*span_alpha(tables, span, sb, r), None][: order + 1]
 
         def where(r, i, j):
             first = int(span[j]) - p + r - 1 + i
