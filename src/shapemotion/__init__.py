@@ -9,6 +9,7 @@ from importlib import import_module
 from shapemotion._version import __version__
 from shapemotion.errors import DenominatorError, ScenarioError, ShapemotionError
 from shapemotion.motion import (
+    Motion,
     bspline,
     casteljau,
     compose,
@@ -44,6 +45,7 @@ _LAZY = {
 
 __all__ = [
     "DenominatorError",
+    "Motion",
     "ScenarioError",
     "ShapemotionError",
     "__version__",

@@ -51,11 +51,13 @@ __all__ = [
     "W_MIN_REL",
     "FloatJets",
     "assemble",
+    "checked",
     "chunked",
     "finish",
     "interpolant_jets",
     "interpolants_of",
     "run",
+    "shaped",
     "triangle",
 ]
 
@@ -417,11 +419,21 @@ def chunked(s, order, block):
 
 def finish(out, s, scalar, order, ends, what):
     """Exact end poses, the finiteness check and the documented return shape."""
+    return shaped(checked(out, s, ends, what), scalar, order)
+
+
+def checked(out, s, ends, what):
+    """Exact end poses and the finiteness check, on ``(order+1, K, 3)``."""
     if ends is not None:
         # s = 0 and s = 1 return the end poses bit for bit.
         out[0, s == 0.0] = ends[0]
         out[0, s == 1.0] = ends[1]
-    check_finite(out, what)
+    return check_finite(out, what)
+
+
+def shaped(out, scalar, order):
+    """The motion functions' return shape: ``(K, 3)`` or (3,) at order 0, else
+    ``(order+1, K, 3)`` or ``(order+1, 3)``."""
     if order == 0:
         out = out[0]
         return out[0] if scalar else out

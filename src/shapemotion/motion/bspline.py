@@ -20,6 +20,9 @@ from shapemotion.motion.interpolants import check_e, check_s
 
 __all__ = [
     "bspline",
+    "bspline_arguments",
+    "bspline_jets",
+    "check_degree",
     "check_knots",
     "clamped_uniform_knots",
     "knot_span",
@@ -182,24 +185,39 @@ def bspline(
     [[0.0, 0.0, 0.0], [6.0, 1.0, 0.8]]
     """
     ctrl = check_control(control)
-    p = _check_degree(degree)
+    e = check_e(e)
+    frame = check_frame(frame)
+    args = bspline_arguments(ctrl, e=e, frame=frame, weights=weights, degree=degree, knots=knots)
+    order = check_order(order)
+    scalar = np.ndim(s) == 0
+    s_arr = check_s(s)
+    out = bspline_jets(ctrl, s_arr, e=e, frame=frame, order=order, **args)
+    return _engine.shaped(out, scalar, order)
+
+
+def bspline_arguments(ctrl: np.ndarray, *, e, frame, weights=None, degree=3, knots=None) -> dict:
+    """The validated keyword arguments of :func:`bspline_jets`, with their defaults
+    (weights ones, degree 3, clamped uniform knots)."""
+    p = check_degree(degree)
     count = ctrl.shape[0]
     if count < p + 1:
         raise InputError(f"control: degree {p} needs at least {p + 1} control poses, got {count}")
     w = check_weights(weights, count)
-    e = check_e(e)
-    frame = check_frame(frame)
-    order = check_order(order)
-    t = check_knots(knots, count, p)
-    scalar = np.ndim(s) == 0
-    s_arr = check_s(s)
+    return {"weights": w, "degree": p, "knots": check_knots(knots, count, p)}
+
+
+def bspline_jets(ctrl, s, *, e, frame, order, weights, degree, knots) -> np.ndarray:
+    """:func:`bspline` on validated arguments: shape ``(order+1, K, 3)`` for s of (K,)."""
     local, base = blend_frame(ctrl, frame)
-    blocks = _Blocks(local, w, t, p, e, frame, order, base)
-    out = _engine.chunked(s_arr, order, blocks)
-    return _engine.finish(out, s_arr, scalar, order, (ctrl[0], ctrl[-1]), "bspline")
+    w = np.asarray(weights, dtype=np.float64)
+    t = np.asarray(knots, dtype=np.float64)
+    blocks = _Blocks(local, w, t, int(degree), e, frame, order, base)
+    out = _engine.chunked(s, order, blocks)
+    return _engine.checked(out, s, (ctrl[0], ctrl[-1]), "bspline")
 
 
-def _check_degree(degree) -> int:
+def check_degree(degree) -> int:
+    """Validate a B-spline degree: an integer >= 1."""
     if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
         raise InputError(f"degree: must be an integer >= 1, got {degree!r}")
     return int(degree)

@@ -25,7 +25,15 @@ from shapemotion.motion._engine import W_MIN_REL
 from shapemotion.motion.interpolants import check_e, check_s
 from shapemotion.motion.poses import relative
 
-__all__ = ["W_MIN_REL", "DenominatorError", "casteljau", "check_weights", "rational_bezier"]
+__all__ = [
+    "W_MIN_REL",
+    "DenominatorError",
+    "bezier_arguments",
+    "bezier_jets",
+    "casteljau",
+    "check_weights",
+    "rational_bezier",
+]
 
 
 def blend_frame(ctrl: np.ndarray, frame: str):
@@ -90,15 +98,26 @@ def casteljau(control, s, *, e, weights=None, frame: str = "start", order: int =
     [18.0, 6.0, -1.047198]
     """
     ctrl = check_control(control)
-    w = check_weights(weights, ctrl.shape[0])
     e = check_e(e)
     frame = check_frame(frame)
+    args = bezier_arguments(ctrl, e=e, frame=frame, weights=weights)
     order = check_order(order)
     scalar = np.ndim(s) == 0
     s_arr = check_s(s)
+    out = bezier_jets(ctrl, s_arr, e=e, frame=frame, order=order, **args)
+    return _engine.shaped(out, scalar, order)
+
+
+def bezier_arguments(ctrl: np.ndarray, *, e: float, frame: str, weights=None) -> dict:
+    """The validated keyword arguments of :func:`bezier_jets` (weights: default ones)."""
+    return {"weights": check_weights(weights, ctrl.shape[0])}
+
+
+def bezier_jets(ctrl, s, *, e, frame, order, weights) -> np.ndarray:
+    """:func:`casteljau` on validated arguments: shape ``(order+1, K, 3)`` for s of (K,)."""
     local, base = blend_frame(ctrl, frame)
     x, y, t = (local[:, k : k + 1] for k in range(3))
-    wc = w[:, None]
+    wc = np.asarray(weights, dtype=np.float64)[:, None]
 
     def where(level, i, j):
         return (i, i + 1), None
@@ -119,8 +138,8 @@ def casteljau(control, s, *, e, weights=None, frame: str = "start", order: int =
         )
         return _engine.assemble(jets, base, order)
 
-    out = _engine.chunked(s_arr, order, block)
-    return _engine.finish(out, s_arr, scalar, order, (ctrl[0], ctrl[-1]), "casteljau")
+    out = _engine.chunked(s, order, block)
+    return _engine.checked(out, s, (ctrl[0], ctrl[-1]), "casteljau")
 
 
 def rational_bezier(control, s, weights=None) -> np.ndarray:

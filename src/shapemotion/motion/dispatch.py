@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from shapemotion.errors import InputError
-from shapemotion.motion.bspline import bspline
-from shapemotion.motion.casteljau import casteljau
-from shapemotion.motion.through import through
+from shapemotion.motion import _engine
+from shapemotion.motion._checks import check_control, check_frame, check_order
+from shapemotion.motion.interpolants import check_e, check_s
+from shapemotion.motion.kinds import ARGUMENTS, BUILTIN_KINDS, kind_row
 
 __all__ = ["KINDS", "motion_poses"]
 
-#: Motion kinds, as a scenario names them.
-KINDS = ("bezier", "bspline", "through")
+#: Motion kinds that ship with shapemotion, as a scenario names them (the table,
+#: ``motion.kinds``, also holds registered ones).
+KINDS = BUILTIN_KINDS
 
 
 def motion_poses(
@@ -26,14 +30,15 @@ def motion_poses(
     tangents=None,
     order: int = 0,
 ):
-    """Poses (and derivatives) of a motion of any kind.
+    """Poses (and derivatives) of a motion of any kind in the table (``motion.kinds``).
 
     Parameters
     ----------
-    kind : {"bezier", "bspline", "through"}
-        :func:`casteljau` (``weights``), :func:`bspline` (``weights``, ``degree``,
-        ``knots``) or :func:`through` (``control`` are keyframes; ``tangents``).
-        Arguments that a kind does not use must be left at their defaults.
+    kind : str
+        ``"bezier"``: :func:`casteljau` (``weights``), ``"bspline"``: :func:`bspline`
+        (``weights``, ``degree``, ``knots``), ``"through"``: :func:`through` (``control``
+        are keyframes; ``tangents``), or a registered kind. Arguments that a kind does
+        not use must be left at their defaults.
     control, s, e, frame, order
         As for the function of that kind.
 
@@ -47,21 +52,21 @@ def motion_poses(
     >>> motion_poses("bezier", [[0, 0, 0], [2, 0, 0]], 0.5, e=0.5).tolist()
     [1.0, 0.0, 0.0]
     """
-    common = {"e": e, "frame": frame, "order": order}
-    if kind == "bezier":
-        _unused(kind, degree=(degree, 3), knots=(knots, None), tangents=(tangents, None))
-        return casteljau(control, s, weights=weights, **common)
-    if kind == "bspline":
-        _unused(kind, tangents=(tangents, None))
-        return bspline(control, s, weights=weights, degree=degree, knots=knots, **common)
-    if kind == "through":
-        _unused(kind, weights=(weights, None), degree=(degree, 3), knots=(knots, None))
-        return through(control, s, tangents=tangents, **common)
-    raise InputError(f"kind: must be one of {', '.join(map(repr, KINDS))}, got {kind!r}")
-
-
-def _unused(kind, **given):
-    for name, (value, default) in given.items():
-        changed = value is not None if default is None else value != default
-        if changed:
+    row = kind_row(kind)
+    given = {"weights": weights, "degree": degree, "knots": knots, "tangents": tangents}
+    for name, value in given.items():
+        if name not in row.arguments and _given(value, ARGUMENTS[name]):
             raise InputError(f"{name}: not used by motion kind {kind!r}, got {value!r}")
+    ctrl = check_control(control, row.control_name)
+    e = check_e(e)
+    frame = check_frame(frame)
+    resolved = row.resolve(ctrl, e=e, frame=frame, **{a: given[a] for a in row.arguments})
+    order = check_order(order)
+    scalar = np.ndim(s) == 0
+    s_arr = check_s(s)
+    out = row.evaluate(ctrl, s_arr, e=e, frame=frame, order=order, **resolved)
+    return _engine.shaped(out, scalar, order)
+
+
+def _given(value, default) -> bool:
+    return value is not None if default is None else value != default

@@ -23,7 +23,13 @@ from shapemotion.motion._checks import check_control, check_frame, check_order, 
 from shapemotion.motion.interpolants import check_e, check_s
 from shapemotion.motion.poses import as_poses, relative
 
-__all__ = ["catmull_rom_tangents", "segment_controls", "through"]
+__all__ = [
+    "catmull_rom_tangents",
+    "segment_controls",
+    "through",
+    "through_arguments",
+    "through_jets",
+]
 
 #: |λ_y| below this makes the end derivative's V component uncontrollable: the inner
 #: control pose would go to infinity (c = 1/2, an end turn of 90°/√(1−e²) per third).
@@ -142,12 +148,25 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
     e = check_e(e)
     frame = check_frame(frame)
     order = check_order(order)
-    tan = (
-        catmull_rom_tangents(keys) if tangents is None else _check_tangents(tangents, keys.shape[0])
-    )
+    args = through_arguments(keys, e=e, frame=frame, tangents=tangents)
     scalar = np.ndim(s) == 0
     s_arr = check_s(s)
-    m = keys.shape[0] - 1
+    out = through_jets(keys, s_arr, e=e, frame=frame, order=order, **args)
+    return _engine.shaped(out, scalar, order)
+
+
+def through_arguments(keys: np.ndarray, *, e: float, frame: str, tangents=None) -> dict:
+    """The validated keyword arguments of :func:`through_jets` (tangents: None stays None,
+    for :func:`catmull_rom_tangents`); refuses tangents that no inner pose can give."""
+    tan = None if tangents is None else _check_tangents(tangents, keys.shape[0])
+    _segments(keys, tan, e, frame)
+    return {"tangents": tan}
+
+
+def _segments(keys, tan, e, frame):
+    """Every segment's four control poses (m, 4, 3), their limits checked."""
+    if tan is None:
+        tan = catmull_rom_tangents(keys)
     with np.errstate(all="ignore"):
         ctrl = segment_controls(keys, tan, e, frame)
     # The inner poses are control poses like any other: the same limits apply to them.
@@ -158,6 +177,13 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
             f"tangents[{j}]: segment {j} needs inner control poses beyond "
             f"{model.LIMITS['abs_value']:g} in magnitude for these tangents and e = {e:g}"
         )
+    return ctrl
+
+
+def through_jets(keys, s, *, e, frame, order, tangents) -> np.ndarray:
+    """:func:`through` on validated arguments: shape ``(order+1, K, 3)`` for s of (K,)."""
+    m = keys.shape[0] - 1
+    ctrl = _segments(keys, tangents, e, frame)
     local = relative(ctrl[:, :1], ctrl) if frame == "start" else ctrl
     comps = [np.ascontiguousarray(local[:, :, c].T) for c in range(3)]  # (4, m) each
     ones = np.ones((4, 1))
@@ -181,5 +207,5 @@ def through(keyframes, s, *, e, frame: str = "start", tangents=None, order: int 
         base = keys[seg] if frame == "start" else None
         return _engine.assemble(jets, base, order)
 
-    out = _engine.chunked(s_arr, order, block)
-    return _engine.finish(out, s_arr, scalar, order, (keys[0], keys[-1]), "through")
+    out = _engine.chunked(s, order, block)
+    return _engine.checked(out, s, (keys[0], keys[-1]), "through")
