@@ -1,6 +1,6 @@
 """The forward-mode control Jacobian of shapemotion.fit._jacobian.
 
-It re-runs the blend triangle in its own arithmetic, so it is checked against the
+It runs the motion engine's blend triangle on dual numbers, so it is checked against the
 motion package twice: its poses against bspline/casteljau (the same numbers), its
 derivatives against central differences of bspline (an independent method).
 """
@@ -90,3 +90,17 @@ def test_start_frame_is_equivariant_so_moving_all_poses_rigidly_moves_the_motion
     _, jac = pose_jacobian(ctrl, s, e=0.2, weights=w, degree=3, knots=knots, frame="start")
     total = jac[:, :, :, 0].sum(axis=2)
     np.testing.assert_allclose(total, np.tile([1.0, 0.0, 0.0], (s.size, 1)), atol=1e-12)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_empty_spans_and_the_last_knot_take_the_spans_bspline_takes(frame):
+    """A repeated interior knot leaves an empty span; s on it, and s = 1, must blend the
+    same poses as bspline does (a wrong span would move the pose by O(1))."""
+    rng = np.random.default_rng(11)
+    ctrl, w, _, _ = _case(rng, 7, 3)
+    knots = np.r_[np.zeros(4), 0.3, 0.3, 0.7, np.ones(4)]
+    s = np.array([0.0, 0.3, 0.3 + 1e-12, 0.7, 1.0 - 1e-12])
+    poses, jac = pose_jacobian(ctrl, s, e=0.35, weights=w, degree=3, knots=knots, frame=frame)
+    want = bspline(ctrl, s, e=0.35, weights=w, degree=3, knots=knots, frame=frame)
+    np.testing.assert_allclose(poses, want, rtol=0, atol=1e-12)
+    assert np.isfinite(jac).all()
