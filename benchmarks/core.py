@@ -8,7 +8,9 @@ and (b) a plain per-sample Python loop of Eqs. (25), (27)-(30), timed on fewer
 samples. Then a cubic shape-dependent B-spline with 50 control poses at 10^6
 samples, plain and with exact first derivatives (order=1), beside scipy's BSpline
 evaluating the classical rational B-spline on homogeneous coordinates (the e = 1
-reference, compiled code). Medians of 7 runs; the machine is noisy.
+reference, compiled code). Last, ``Motion.poses`` beside the function it wraps (the value
+validates once, then evaluates through the same code). Medians of 7 runs; the machine is
+noisy.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import time
 import numpy as np
 from scipy.interpolate import BSpline
 
-from shapemotion import casteljau, rational_bezier
+from shapemotion import Motion, casteljau, rational_bezier
 from shapemotion.motion import bspline, clamped_uniform_knots
 
 N = 1_000_000
@@ -97,6 +99,7 @@ def main():
         )
     print("target: >= 2.9e6 poses/s at degree 3 on one core")
     bench_bspline(rng, s)
+    bench_motion_value(rng, s)
 
 
 def bench_bspline(rng, s, count=50):
@@ -127,6 +130,20 @@ def bench_bspline(rng, s, count=50):
     print(
         f"same with 8 control poses: {ours_few:.3g}/s (cost per sample does not grow "
         f"with the number of poses: {ours / ours_few:.2f}x)"
+    )
+
+
+def bench_motion_value(rng, s, count=50):
+    ctrl = np.column_stack(
+        [np.cumsum(rng.uniform(0.5, 2.0, count)), rng.uniform(-5, 5, count), np.zeros(count)]
+    )
+    w = rng.uniform(0.5, 2.0, count)
+    motion = Motion("bspline", ctrl, e=0.1, weights=w)
+    value = median_rate(lambda: motion.poses(s), N)
+    function = median_rate(lambda: bspline(ctrl, s, e=0.1, weights=w), N)
+    print(
+        f"\nMotion('bspline', 50 poses).poses: {value:.3g}/s, bspline(...): {function:.3g}/s "
+        f"({value / function:.2f}x)"
     )
 
 
