@@ -11,6 +11,7 @@ from motion._motion_helpers import FRAMES, random_control, random_knots
 from shapemotion.fit._jacobian import DualNumbers, _Dual, pose_jacobian
 from shapemotion.motion import Motion, casteljau
 from shapemotion.motion._engine import triangle
+from shapemotion.motion.enclosure import Iv, Jet
 from shapemotion.motion.through import catmull_rom_tangents, segment_controls
 
 KINDS = ("bezier", "bspline", "through")
@@ -148,3 +149,64 @@ def test_interval_enclosure_at_degenerate_steps_holds_the_float_jets(kind, frame
         for bound, value, scale in pairs:
             assert np.all(bound >= value * (1 - 4e-16))  # containment (float rounding aside)
             assert np.all(bound - value <= 1e-8 * scale)
+
+
+class _IntervalJets:
+    """The enclosure module's interval jets (``Jet`` of ``Iv``) under the engine's
+    protocol, as they are: a sketch of the plug-in the module docstring describes."""
+
+    @staticmethod
+    def const(k):
+        return Jet.const(k)
+
+    add = staticmethod(lambda a, b: a + b)
+    sub = staticmethod(lambda a, b: a - b)
+    mul = staticmethod(lambda a, b: a * b)
+    div = staticmethod(lambda a, b: a * b.recip())
+    sqrt = staticmethod(lambda a: a.sqrt())
+    cos = staticmethod(lambda a: a.cos())
+    cos_sin = staticmethod(lambda a: (a.cos(), a.sin()))
+    affine = staticmethod(lambda a, k, c: a * Jet.const(k) + Jet.const(c))
+    plus = staticmethod(lambda a, k: Jet.const(k) + a)
+    minus_from = staticmethod(lambda k, a: Jet.const(k) - a)
+    blend_theta = staticmethod(lambda a, b, al: a * (Jet.const(1.0) - al) + b * al)
+    rows = staticmethod(lambda a, lo, hi: a[lo:hi])
+    levels = staticmethod(lambda a: a.v.lo.shape[0])
+    value = staticmethod(lambda a: a.v.lo)
+
+
+@pytest.mark.parametrize("frame", ["world", "pair"])
+def test_interval_jets_run_the_same_triangle_and_hold_the_float_jets(frame):
+    """The protocol takes interval jets unchanged: at degenerate steps [s, s] their
+    intervals hold the float jets' value, d/ds and d²/ds², their midpoints agree to 1e-13
+    and their widths are rounding only."""
+    rng = np.random.default_rng(9)
+    widest = [0.0]
+    for count in (2, 3, 5):
+        ctrl = random_control(rng, count)
+        w = rng.uniform(0.5, 2.0, count)
+        e = float(rng.uniform(0.05, 1.0))
+        s = rng.uniform(0, 1, 80)
+
+        def level0(col, k=s.size, n=count):
+            return Jet(Iv(np.broadcast_to(col[:, None], (n, k)).copy()))
+
+        alpha = Jet(Iv(np.broadcast_to(s, (count, s.size))), Iv(np.ones((count, s.size))))
+        jets = triangle(
+            _IntervalJets,
+            *(level0(c) for c in (ctrl[:, 0], ctrl[:, 1], ctrl[:, 2], w)),
+            lambda level, a=alpha, n=count: a[: n - level],
+            e * e,
+            pair_frame=frame == "pair",
+        )
+        want = casteljau(ctrl, s, e=e, weights=w, frame=frame, order=2)
+        for c, jet in enumerate(jets):
+            for k in range(3):
+                iv = jet.v if k == 0 else jet.deriv(k, (1, s.size))
+                lo, hi, f = iv.lo[0], iv.hi[0], want[k, :, c]
+                scale = max(np.abs(want[k, :, c]).max(), np.abs(want[0]).max())
+                slack = 4e-16 * scale  # the float jets' own rounding
+                assert np.all((lo <= f + slack) & (f - slack <= hi))
+                assert np.all(np.abs(0.5 * (lo + hi) - f) <= 1e-13 * scale)
+                widest[0] = max(widest[0], float((hi - lo).max() / scale))
+    assert widest[0] <= 1e-9  # rounding only: measured up to 3.3e-11 of the scale
