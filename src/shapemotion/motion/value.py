@@ -134,8 +134,8 @@ class Motion:
                 f"degree: motion kind {kind!r} of these control poses has degree "
                 f"{own_degree}; leave it out, got {degree!r}"
             )
-        # the motion functions refuse what only an evaluation finds (a through segment's
-        # inner poses): one evaluation at s = 0 makes the constructor refuse it too
+        # a kind's resolve may leave a check to its evaluation (a registered kind): one
+        # evaluation at s = 0, where no denominator can vanish, refuses it here, once
         row.evaluate(ctrl, np.zeros(1), e=e, frame=frame, order=0, **resolved)
         ctrl = _frozen_array(ctrl)
         self._set("_row", row)
