@@ -104,3 +104,19 @@ def test_empty_spans_and_the_last_knot_take_the_spans_bspline_takes(frame):
     want = bspline(ctrl, s, e=0.35, weights=w, degree=3, knots=knots, frame=frame)
     np.testing.assert_allclose(poses, want, rtol=0, atol=1e-12)
     assert np.isfinite(jac).all()
+
+
+def test_many_samples_are_blocked_without_changing_a_number():
+    """Over a block's worth of samples, each sample's Jacobian is its own: the same as
+    one sample at a time (and the poses those of bspline)."""
+    rng = np.random.default_rng(13)
+    ctrl, w, knots, _ = _case(rng, 8, 3)
+    s = rng.uniform(0, 1, 700)
+    args = {"e": 0.3, "weights": w, "degree": 3, "knots": knots, "frame": "pair"}
+    poses, jac = pose_jacobian(ctrl, s, **args)
+    pick = [0, 255, 256, 511, 699]
+    for k in pick:
+        one_p, one_j = pose_jacobian(ctrl, s[k : k + 1], **args)
+        np.testing.assert_allclose(jac[k], one_j[0], rtol=0, atol=1e-12 * np.abs(jac).max())
+        np.testing.assert_allclose(poses[k], one_p[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(poses, bspline(ctrl, s, **args), rtol=0, atol=1e-12)

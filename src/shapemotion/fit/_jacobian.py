@@ -24,6 +24,9 @@ from shapemotion.motion.bspline import knot_span, span_alpha, span_tables
 
 __all__ = ["DualNumbers", "pose_jacobian"]
 
+#: Samples per block: keeps the gradients of one level, (p+1, block, 4(p+1)+3), in cache.
+_CHUNK = 256
+
 
 class _Dual:
     """A value ``v`` of shape S with its gradient ``g`` of shape S + (G,).
@@ -186,6 +189,20 @@ def pose_jacobian(control, s, *, e, weights, degree, knots, frame):
     >>> J[0, :, 0, :3].round(12).tolist()  # at s = 0 the pose is control pose 0
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
+    if s.shape[0] > _CHUNK:
+        parts = [
+            pose_jacobian(
+                control,
+                s[lo : lo + _CHUNK],
+                e=e,
+                weights=weights,
+                degree=degree,
+                knots=knots,
+                frame=frame,
+            )
+            for lo in range(0, s.shape[0], _CHUNK)
+        ]
+        return np.concatenate([q for q, _ in parts]), np.concatenate([j for _, j in parts])
     p, count, k = int(degree), control.shape[0], s.shape[0]
     knots = np.asarray(knots, dtype=np.float64)
     span = knot_span(knots, s, count, p)
