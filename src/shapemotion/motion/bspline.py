@@ -18,7 +18,17 @@ from shapemotion.motion._checks import check_control, check_frame, check_order, 
 from shapemotion.motion.casteljau import blend_frame
 from shapemotion.motion.interpolants import check_e, check_s
 
-__all__ = ["bspline", "check_knots", "clamped_uniform_knots"]
+__all__ = [
+    "bspline",
+    "bspline_arguments",
+    "bspline_jets",
+    "check_degree",
+    "check_knots",
+    "clamped_uniform_knots",
+    "knot_span",
+    "span_alpha",
+    "span_tables",
+]
 
 
 def clamped_uniform_knots(count: int, degree: int) -> np.ndarray:
@@ -75,10 +85,11 @@ def check_knots(knots, count: int, degree: int, name: str = "knots") -> np.ndarr
     return t
 
 
-def _span_tables(t: np.ndarray, count: int, p: int):
+def span_tables(t: np.ndarray, count: int, p: int) -> dict:
     """Per span k and level r: the blends' knot origins and 1/lengths, shape (p+1−r, n+1).
 
-    Precomputing per span (not per sample) leaves two small gathers per level.
+    Precomputing per span (not per sample) leaves two small gathers per level
+    (:func:`span_alpha`). An empty span (a repeated knot) gets 1/length 0.
     """
     k = np.arange(count)
     tables = {}
@@ -90,6 +101,33 @@ def _span_tables(t: np.ndarray, count: int, p: int):
             inv = np.where(hi > lo, 1.0 / np.where(hi > lo, hi - lo, 1.0), 0.0)
         tables[r] = (lo, inv)
     return tables
+
+
+def span_alpha(tables: dict, span: np.ndarray, s: np.ndarray, level: int):
+    """De Boor's local parameters ``α = (s − t_i)/(t_{i+p+1−r} − t_i)`` of one level.
+
+    Parameters
+    ----------
+    tables : dict
+        :func:`span_tables` of the knots.
+    span : ndarray of int, shape (K,)
+        The knot span of each sample.
+    s : ndarray, shape (K,)
+    level : int
+        r, from 1 to p.
+
+    Returns
+    -------
+    alpha, dalpha_ds : ndarray, shape (p+1−r, K)
+    """
+    lo_r, inv_r = tables[level]
+    inv = np.take(inv_r, span, axis=1)
+    return (s - np.take(lo_r, span, axis=1)) * inv, inv
+
+
+def knot_span(t: np.ndarray, s: np.ndarray, count: int, p: int) -> np.ndarray:
+    """The span ``k`` with ``t_k <= s < t_{k+1}`` (the last non-empty one at s = 1)."""
+    return np.clip(np.searchsorted(t, s, side="right") - 1, p, count - 1)
 
 
 def bspline(
@@ -147,24 +185,39 @@ def bspline(
     [[0.0, 0.0, 0.0], [6.0, 1.0, 0.8]]
     """
     ctrl = check_control(control)
-    p = _check_degree(degree)
+    e = check_e(e)
+    frame = check_frame(frame)
+    args = bspline_arguments(ctrl, e=e, frame=frame, weights=weights, degree=degree, knots=knots)
+    order = check_order(order)
+    scalar = np.ndim(s) == 0
+    s_arr = check_s(s)
+    out = bspline_jets(ctrl, s_arr, e=e, frame=frame, order=order, **args)
+    return _engine.shaped(out, scalar, order)
+
+
+def bspline_arguments(ctrl: np.ndarray, *, e, frame, weights=None, degree=3, knots=None) -> dict:
+    """The validated keyword arguments of :func:`bspline_jets`, with their defaults
+    (weights ones, degree 3, clamped uniform knots)."""
+    p = check_degree(degree)
     count = ctrl.shape[0]
     if count < p + 1:
         raise InputError(f"control: degree {p} needs at least {p + 1} control poses, got {count}")
     w = check_weights(weights, count)
-    e = check_e(e)
-    frame = check_frame(frame)
-    order = check_order(order)
-    t = check_knots(knots, count, p)
-    scalar = np.ndim(s) == 0
-    s_arr = check_s(s)
+    return {"weights": w, "degree": p, "knots": check_knots(knots, count, p)}
+
+
+def bspline_jets(ctrl, s, *, e, frame, order, weights, degree, knots) -> np.ndarray:
+    """:func:`bspline` on validated arguments: shape ``(order+1, K, 3)`` for s of (K,)."""
     local, base = blend_frame(ctrl, frame)
-    blocks = _Blocks(local, w, t, p, e, frame, order, base)
-    out = _engine.chunked(s_arr, order, blocks)
-    return _engine.finish(out, s_arr, scalar, order, (ctrl[0], ctrl[-1]), "bspline")
+    w = np.asarray(weights, dtype=np.float64)
+    t = np.asarray(knots, dtype=np.float64)
+    blocks = _Blocks(local, w, t, int(degree), e, frame, order, base)
+    out = _engine.chunked(s, order, blocks)
+    return _engine.checked(out, s, (ctrl[0], ctrl[-1]), "bspline")
 
 
-def _check_degree(degree) -> int:
+def check_degree(degree) -> int:
+    """Validate a B-spline degree: an integer >= 1."""
     if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or degree < 1:
         raise InputError(f"degree: must be an integer >= 1, got {degree!r}")
     return int(degree)
@@ -177,20 +230,18 @@ class _Blocks:
         self.cols = [np.ascontiguousarray(local[:, c]) for c in range(3)]
         self.w, self.t, self.p, self.e2, self.order, self.base = w, t, p, e * e, order, base
         self.pair = frame == "pair"
-        self.tables = _span_tables(t, local.shape[0], p)
+        self.tables = span_tables(t, local.shape[0], p)
         self.offsets = np.arange(-p, 1)[:, None]
 
     def __call__(self, sb, lo):
         p, order, tables = self.p, self.order, self.tables
-        span = np.clip(np.searchsorted(self.t, sb, side="right") - 1, p, len(self.w) - 1)
+        span = knot_span(self.t, sb, len(self.w), p)
         idx = span + self.offsets
         # np.take rather than fancy indexing: the same gather, several times faster
         x, y, th = (np.take(col, idx) for col in self.cols)
 
         def alpha_of(r):
-            lo_r, inv_r = tables[r]
-            inv = np.take(inv_r, span, axis=1)
-            return [(sb - np.take(lo_r, span, axis=1)) * inv, inv, None][: order + 1]
+            return [*span_alpha(tables, span, sb, r), None][: order + 1]
 
         def where(r, i, j):
             first = int(span[j]) - p + r - 1 + i
