@@ -21,6 +21,8 @@ __all__ = [
     "MOTIONS",
     "OBJECTIVES",
     "OBSTACLE_TYPES",
+    "PLANNERS",
+    "PLAN_KINDS",
     "PROP_TYPES",
     "Box",
     "Circle",
@@ -29,6 +31,7 @@ __all__ = [
     "Obstacle",
     "Optimize",
     "Overrides",
+    "Plan",
     "Playback",
     "PolygonShape",
     "Prop",
@@ -49,6 +52,22 @@ MOTIONS = ("bezier", "bspline", "through")
 BODY_TYPES = ("box", "polygon", "ellipse")
 OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse")
 PROP_TYPES = ("box", "polygon", "ellipse", "circle")
+#: OMPL geometric planners that ``shapemotion plan`` offers (names as on its command line).
+PLANNERS = (
+    "rrtconnect",
+    "rrt",
+    "rrtstar",
+    "informedrrtstar",
+    "prm",
+    "prmstar",
+    "bitstar",
+    "fmt",
+    "kpiece",
+    "bkpiece",
+    "lbkpiece",
+)
+#: Motion kinds that ``shapemotion plan`` fits to its waypoints.
+PLAN_KINDS = ("through", "bspline")
 OBJECTIVES = ("swept_area", "object_norm_length", "path_length", "swept_overlap_area")
 
 #: Resource and domain limits: the one place they are set. The loader, the library's
@@ -79,6 +98,7 @@ LIMITS = MappingProxyType(
         "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
         "pixels": 4_096,  # each side of a rendered image
         "dpi": (10, 1_200),
+        "plan_time": 3_600.0,  # seconds one plan may take
     }
 )
 
@@ -107,6 +127,12 @@ DEFAULTS = MappingProxyType(
         "gif_size": (600, 600),
         "png_size": (900, 700),
         "dpi": 100,
+        "plan_planner": "rrtconnect",
+        "plan_time": 10.0,  # seconds for the whole plan: search, smoothing, repairs
+        "plan_kind": "through",
+        #: state validity checks an anytime planner (rrtstar, prm, bitstar ...) may spend
+        #: once it has a solution: a count, not a time, so that a seed fixes the result
+        "plan_checks": 20_000,
     }
 )
 
@@ -273,6 +299,29 @@ class Optimize:
 
 
 @dataclass(frozen=True)
+class Plan:
+    """Settings of ``shapemotion plan`` (``[plan]`` in a scenario file).
+
+    ``start`` and ``goal`` are poses of the body's own frame (radians); None means the
+    mover's first and last pose. ``bounds`` is ``(x0, y0, x1, y1)``; None means the
+    obstacles' and poses' bounding box grown by the body's size. ``e`` and ``frame``
+    None keep the mover's.
+    """
+
+    mover: str | None = None
+    start: tuple[float, float, float] | None = None
+    goal: tuple[float, float, float] | None = None
+    bounds: tuple[float, float, float, float] | None = None
+    planner: str = DEFAULTS["plan_planner"]
+    time: float = DEFAULTS["plan_time"]
+    seed: int = DEFAULTS["seed"]
+    clearance: float = DEFAULTS["clearance"]
+    kind: str = DEFAULTS["plan_kind"]
+    e: float | None = None
+    frame: str | None = None
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     movers: tuple[Mover, ...]
@@ -283,6 +332,7 @@ class Scenario:
     study: Study | None = None
     optimize: Optimize | None = None
     source: str | None = None  # the file it came from, if any
+    plan: Plan | None = None
 
     def mover(self, name: str) -> Mover:
         for m in self.movers:

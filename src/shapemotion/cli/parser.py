@@ -21,6 +21,7 @@ from shapemotion.cli.commands import (
 )
 from shapemotion.cli.common import Parser
 from shapemotion.cli.fit_command import add_fit_parser
+from shapemotion.cli.plan_command import add_plan_parser
 from shapemotion.model import DEFAULTS, FRAMES, LIMITS, MOTIONS, OBJECTIVES
 
 _FRAME_HELP = (
@@ -354,6 +355,7 @@ def build_parser() -> argparse.ArgumentParser:
         _compare,
         _optimize,
         add_fit_parser,
+        add_plan_parser,
         _schema,
     ):
         add(sub)

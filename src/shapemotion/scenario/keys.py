@@ -25,6 +25,8 @@ from shapemotion.model import (
     MOTIONS,
     OBJECTIVES,
     OBSTACLE_TYPES,
+    PLAN_KINDS,
+    PLANNERS,
     PROP_TYPES,
 )
 
@@ -32,6 +34,7 @@ __all__ = [
     "MOVER",
     "OBSTACLE_EXTRA",
     "OPTIMIZE",
+    "PLAN",
     "PLAYBACK",
     "PROP_EXTRA",
     "SHAPES",
@@ -177,6 +180,7 @@ TOP = (
     ),
     Key("study", {"$ref": "#/$defs/study"}, "table", "a grid of motion settings to compare"),
     Key("optimize", {"$ref": "#/$defs/optimize"}, "table", "an optimisation problem"),
+    Key("plan", {"$ref": "#/$defs/plan"}, "table", "settings of `shapemotion plan`"),
 )
 
 MOVER = (
@@ -435,6 +439,74 @@ OPTIMIZE = (
     ),
 )
 
+PLAN = (
+    Key(
+        "mover",
+        NAME,
+        "string",
+        "the mover to plan; required when there are several movers",
+        default_text="the only mover",
+    ),
+    Key(
+        "start",
+        {"$ref": "#/$defs/pose"},
+        "`[x, y, theta]`",
+        "start pose of the body's own frame",
+        "length, length, degrees",
+        default_text="the mover's first pose",
+    ),
+    Key(
+        "goal",
+        {"$ref": "#/$defs/pose"},
+        "`[x, y, theta]`",
+        "goal pose of the body's own frame (reached up to whole turns)",
+        "length, length, degrees",
+        default_text="the mover's last pose",
+    ),
+    Key(
+        "bounds",
+        array(number(), 4, 4),
+        "`[x0, y0, x1, y1]`",
+        "where the body's reference point may go, x0 < x1 and y0 < y1",
+        "length",
+        default_text="the obstacles' and poses' box grown by the body's size",
+    ),
+    Key(
+        "planner",
+        {"enum": list(PLANNERS)},
+        "string",
+        ", ".join(f"`{p}`" for p in PLANNERS) + " (OMPL's geometric planners)",
+        default=DEFAULTS["plan_planner"],
+    ),
+    Key(
+        "time",
+        number(0, LIMITS["plan_time"], open_lo=True),
+        "number",
+        f"seconds for the whole plan (search, smoothing, repairs), at most "
+        f"{_short(LIMITS['plan_time'])}",
+        "seconds",
+        default=DEFAULTS["plan_time"],
+    ),
+    Key("seed", integer(0, 2**32 - 1), "integer", "seed of OMPL's RNG", default=DEFAULTS["seed"]),
+    Key(
+        "clearance",
+        NONNEG,
+        "number",
+        "distance from obstacles the planned motion must keep to be certified",
+        "length",
+        default=DEFAULTS["clearance"],
+    ),
+    Key(
+        "kind",
+        {"enum": list(PLAN_KINDS)},
+        "string",
+        "motion fitted to the waypoints: `through` or `bspline`",
+        default=DEFAULTS["plan_kind"],
+    ),
+    Key("e", E, "number", "shape ratio of the planned motion", default_text="the mover's e"),
+    Key("frame", FRAME, "string", "frame of the planned motion", default_text="the mover's frame"),
+)
+
 #: The tables that docs/scenarios.md shows as generated key tables, by name.
 TABLES = MappingProxyType(
     {
@@ -445,6 +517,7 @@ TABLES = MappingProxyType(
         "study": STUDY,
         "optimize": OPTIMIZE,
         "optimize.vary": VARY,
+        "plan": PLAN,
     }
 )
 

@@ -59,6 +59,7 @@ from shapemotion.scenario.fields import (
     string,
     suggest,
 )
+from shapemotion.scenario.plan_table import plan_table
 from shapemotion.scenario.preflight import mover_problem
 from shapemotion.scenario.tables import e_value, optimize_table, playback_table, study_table
 
@@ -381,6 +382,7 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
     playback = playback_table(top["playback"]) if "playback" in top else Playback()
     study = study_table(top["study"], movers) if "study" in top else None
     optimize = optimize_table(top["optimize"], movers) if "optimize" in top else None
+    plan = plan_table(top["plan"], movers) if "plan" in top else None
     return Scenario(
         name=name,
         movers=tuple(movers),
@@ -391,6 +393,7 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
         study=study,
         optimize=optimize,
         source=source,
+        plan=plan,
     )
 
 

@@ -71,6 +71,7 @@ def _defs() -> dict:
         "playback": _object(keys.PLAYBACK),
         "study": _object(keys.STUDY, minProperties=1, **{"not": {"required": ["frame", "frames"]}}),
         "optimize": _object(keys.OPTIMIZE),
+        "plan": _object(keys.PLAN),
         "vary": vary,
         "vary_pose": _object(keys.VARY_POSE, minProperties=1),
     }

@@ -132,6 +132,28 @@ def _optimize_dict(op) -> dict:
     return d
 
 
+def _plan_dict(pl) -> dict:
+    d: dict = {} if pl.mover is None else {"mover": pl.mover}
+    for key in ("start", "goal"):
+        pose = getattr(pl, key)
+        if pose is not None:
+            d[key] = [float(pose[0]), float(pose[1]), _degrees(pose[2])]
+    if pl.bounds is not None:
+        d["bounds"] = _floats(pl.bounds)
+    d.update(
+        planner=pl.planner,
+        time=float(pl.time),
+        seed=int(pl.seed),
+        clearance=float(pl.clearance),
+        kind=pl.kind,
+    )
+    if pl.e is not None:
+        d["e"] = float(pl.e)
+    if pl.frame is not None:
+        d["frame"] = pl.frame
+    return d
+
+
 def scenario_to_dict(scenario: Scenario) -> dict:
     """The scenario as the dict a scenario file parses to (angles in degrees).
 
@@ -166,6 +188,8 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         out["study"] = _study_dict(sc.study)
     if sc.optimize is not None:
         out["optimize"] = _optimize_dict(sc.optimize)
+    if sc.plan is not None:
+        out["plan"] = _plan_dict(sc.plan)
     return out
 
 
