@@ -38,6 +38,11 @@ def plan_to_dict(result) -> dict:
         "bounds": [report.json_float(v) for v in p.bounds],
         "required_clearance": report.json_float(p.clearance),
         "planning_margin": report.json_float(result.margin),
+        "goal_turns": (
+            round((result.keyframes[-1, 2] - p.goal[2]) / (2 * math.pi))
+            if result.keyframes.size
+            else None
+        ),
         "certified": bool(result.certified),
         "why": result.why or None,
         "clearance": report.json_float(result.clearance),
