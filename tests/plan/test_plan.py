@@ -9,15 +9,15 @@ import tomllib
 
 import numpy as np
 import pytest
-from plan_cases import circle_field, dense_clearance
 
+from plan_cases import circle_field, dense_clearance
 from shapemotion.plan import OMPL_HINT
 
 pytest.importorskip("ompl", reason=OMPL_HINT)
 
-from shapemotion.cli import main  # noqa: E402
-from shapemotion.plan import PlanError, plan_motion  # noqa: E402
-from shapemotion.scenario import load_scenario, scenario_to_toml  # noqa: E402
+from shapemotion.cli import main
+from shapemotion.plan import PlanError, plan_motion
+from shapemotion.scenario import load_scenario, scenario_to_toml
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 SLOT = ROOT / "scenarios" / "slot-plank.toml"
