@@ -36,7 +36,9 @@ def plan_png(result, *, dpi: int = 100, ghosts: int = 9) -> bytes:
     from matplotlib.figure import Figure
 
     p = result.problem
-    fig = Figure(figsize=(9, 7), dpi=dpi)
+    x0, y0, x1, y1 = p.bounds
+    # as tall as the bounds need at 9 inches wide, plus room for the title and legend
+    fig = Figure(figsize=(9, min(9.0, max(3.5, 7.5 * (y1 - y0) / (x1 - x0) + 1.6))), dpi=dpi)
     ax = fig.subplots()
     for k, o in enumerate(p.scenario.obstacles):
         g = geometry.shapely_geometry(o.shape)
@@ -93,7 +95,6 @@ def plan_png(result, *, dpi: int = 100, ghosts: int = 9) -> bytes:
             ms=8,
             label="contacts removed by repairs",
         )
-    x0, y0, x1, y1 = p.bounds
     ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.6", lw=0.6, ls="-.")
     ax.set_aspect("equal")
     state = "certified" if result.certified else "NOT certified"
