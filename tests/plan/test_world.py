@@ -81,3 +81,29 @@ def test_segment_proof_agrees_with_a_dense_check(a, b, margin):
     else:
         # refused only where a probe found the body closer than the margin
         assert dense < margin + 1e-9 or min(w.distances(np.stack([a, b]))[0]) < margin
+
+
+def test_missing_ompl_is_bad_input_with_the_install_hint(monkeypatch, tmp_path, capsys):
+    import sys
+
+    from plan_cases import circle_field
+    from shapemotion.cli import main
+    from shapemotion.scenario import scenario_to_toml
+
+    monkeypatch.setitem(sys.modules, "ompl", None)  # as on a Python without the wheel
+    path = tmp_path / "f.toml"
+    path.write_text(scenario_to_toml(circle_field(0)))
+    assert main(["plan", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert 'pip install "shapemotion[plan]"' in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_start_equal_to_goal_is_refused():
+    from plan_cases import circle_field
+    from shapemotion.plan import PlanError, resolve_problem
+
+    with pytest.raises(PlanError, match="--goal: the same pose as the start"):
+        resolve_problem(circle_field(0), start=(1.0, 4.0, 0.0), goal=(1.0, 4.0, 0.0))
+    with pytest.raises(PlanError, match=r"plan.bounds.*|--start: \(-5, 4\) is outside"):
+        resolve_problem(circle_field(0), start=(-5.0, 4.0, 0.0))

@@ -65,7 +65,10 @@ class PlanResult:
 
 def _fix_goal(way: np.ndarray, goal: np.ndarray) -> np.ndarray:
     """The last waypoint set to the goal exactly, up to the whole turns the path made."""
-    out = way.copy()
+    keep = np.r_[True, np.any(way[1:] != way[:-1], axis=1)]  # OMPL may repeat a state
+    out = way[keep].copy()
+    if out.shape[0] < 2:
+        out = way[[0, -1]].copy()
     turns = round((out[-1, 2] - goal[2]) / (2.0 * math.pi))
     out[-1] = (goal[0], goal[1], goal[2] + 2.0 * math.pi * turns)
     out[0, 2] = way[0, 2]

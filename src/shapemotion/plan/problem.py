@@ -145,6 +145,8 @@ def _ends(given: dict, table, origin: dict, mover: Mover, scenario: Scenario):
             raise PlanError(f"{origin['bounds']}: must be x0,y0,x1,y1 (4 finite numbers)")
         if not (bounds[0] < bounds[2] and bounds[1] < bounds[3]):
             raise PlanError(f"{origin['bounds']}: need x0 < x1 and y0 < y1, got {bounds}")
+    if np.array_equal(start, goal):
+        raise PlanError(f"{origin['goal']}: the same pose as the start; nothing to plan")
     for what, pose in (("start", start), ("goal", goal)):
         x, y = pose[:2]
         if not (bounds[0] <= x <= bounds[2] and bounds[1] <= y <= bounds[3]):
