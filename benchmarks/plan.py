@@ -16,7 +16,8 @@ and the shipped slot (scenarios/slot-plank.toml). For each problem × seed, in o
 
 Prints per method: rate with a path, rate certified (plan only), rate clear under the
 dense check (no contact) and rate keeping C, median time (OMPL: search + simplify +
-smooth; plan: until certified, and with the report run that measures the swept area),
+smooth; plan: until certified, and with the report run that measures the swept area;
+wall-clock and CPU seconds, since the CPU time is what a loaded machine still measures),
 medians of path length, object-norm length, swept area, min clearance, and repairs.
 """
 
@@ -128,7 +129,7 @@ def ompl_pipeline(sc: Scenario, seed: int, limit: float) -> dict:
     m = sc.movers[0]
     body = body_info(m.body)
     world = World.from_scenario(m, sc.obstacles, C + body.size)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sr = search(
         world,
         start=np.array(m.poses[0]),
@@ -145,13 +146,14 @@ def ompl_pipeline(sc: Scenario, seed: int, limit: float) -> dict:
         checks_budget=0,
         ompl_motion_validator=True,
     )
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     if not sr.found:
-        return {"found": False, "time": elapsed}
+        return {"found": False, "time": elapsed, "cpu": cpu}
     clr, plen, olen, swept = dense_path(sc, sr.ompl_smoothed)
     return {
         "found": True,
         "time": elapsed,
+        "cpu": cpu,
         "clear": clr > 0,
         "keeps_c": clr >= C,
         "clearance": clr,
@@ -162,18 +164,20 @@ def ompl_pipeline(sc: Scenario, seed: int, limit: float) -> dict:
 
 
 def plan_once(sc: Scenario, seed: int, e=None) -> dict:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = plan_motion(sc, seed=seed, e=e)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     if r.scenario is None:
-        return {"found": False, "time": elapsed, "certified": False}
+        return {"found": False, "time": elapsed, "cpu": cpu, "certified": False}
     clr, _ = dense_clearance(r.scenario)
     m = r.run.movers[0]
     return {
         "found": True,
         "certified": r.certified,
+        # the report run (swept area, lengths) comes after certification: timed apart
         "time": elapsed - r.times["report_run"],
-        "time_with_report": elapsed,
+        "cpu": cpu - r.times["report_run_cpu"],
+        "cpu_with_report": cpu,
         "clear": clr > 0,
         "keeps_c": clr >= C - 1e-9,
         "clearance": m.collision.clearance.min,
@@ -202,8 +206,9 @@ def summary(name: str, rows: list) -> str:
         _rate(rows, "clear"),
         _rate(rows, "keeps_c"),
         f"{t:.2f}",
+        f"{_median(rows, 'cpu'):.2f}",
     ]
-    cells.append(f"{_median(rows, 'time_with_report'):.2f}" if "certified" in rows[0] else "—")
+    cells.append(f"{_median(rows, 'cpu_with_report'):.2f}" if "certified" in rows[0] else "—")
     for key in ("path_length", "object_norm_length", "swept_area", "clearance"):
         cells.append(f"{_median(rows, key):.3f}")
     cells.append(f"{_median(rows, 'repairs'):.0f}" if "certified" in rows[0] else "—")
@@ -227,15 +232,16 @@ def main() -> None:
             print(f"{make.__name__} seed {seed}: OMPL {o}\n  plan {p}\n  e=1 {p1}", flush=True)
     print()
     print(
-        "| method | path found | certified | clear (dense) | keeps C (dense) | median time s "
-        "| with report run s | path length | object-norm length | swept area | "
-        "min clearance | repairs |"
+        "| method | path found | certified | clear (dense) | keeps C (dense) | median wall s "
+        "| median CPU s | CPU with report run s | path length | object-norm length | "
+        "swept area | min clearance | repairs |"
     )
-    print("|---" * 12 + "|")
+    print("|---" * 13 + "|")
     for k, r in rows.items():
         print(summary(k, r))
-    ratio = _median(rows["plan"], "time") / _median(rows["OMPL"], "time")
-    print(f"\nmedian time plan / OMPL pipeline: {ratio:.2f}")
+    for key in ("time", "cpu"):
+        ratio = _median(rows["plan"], key) / _median(rows["OMPL"], key)
+        print(f"median {key} plan / OMPL pipeline: {ratio:.2f}")
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from shapemotion.model import DEFAULTS, LIMITS, Scenario
-from shapemotion.pipeline import body_info, run_scenario
+from shapemotion.pipeline import body_info, prepare_mover, run_scenario
 from shapemotion.plan.problem import PlanError, PlanProblem, resolve_problem
 from shapemotion.plan.search import import_ompl, search
 from shapemotion.plan.world import World
@@ -33,6 +33,8 @@ MAX_SPLITS = 6
 #: Extra planning margin over the clearance, relative to the body's size: room for the
 #: smooth motion to leave the straight segments without losing the clearance.
 MARGIN_REL = 0.02
+#: Poses per waypoint segment of the quick sampled check that runs before playback.
+SCREEN_SAMPLES = 40
 
 
 @dataclass(eq=False)
@@ -91,8 +93,8 @@ def _mover_for(problem: PlanProblem, way: np.ndarray, body):
     """The planned mover: a through motion with ``way`` as keyframes, or a cubic
     B-spline with ``way`` as control poses."""
     m = problem.mover
-    samples = min(LIMITS["samples"], max(m.samples, 20 * (way.shape[0] - 1) + 1))
-    base = replace(m, e=problem.e if problem.e is not None else m.e, samples=samples)
+    # the mover's own samples: detection between them is proven whatever their number
+    base = replace(m, e=problem.e if problem.e is not None else m.e)
     if problem.kind == "through":
         poses = tuple(tuple(map(float, p)) for p in way)
         return replace(
@@ -286,38 +288,70 @@ class _Run:
             self.best = (clr, way, with_)
         return ok, clr, s, with_, point, pose
 
+    def _screen(self, way: np.ndarray) -> list:
+        """Failures a quick sampled check finds: the worst sample per waypoint segment
+        nearer than C, as repair entries. It only saves playback runs; playback certifies.
+        """
+        t0 = time.perf_counter()
+        try:
+            sc, _ = planned_scenario(self.problem, way, self.body)
+            motion = prepare_mover(sc.movers[0]).motion
+        except ValueError:
+            return []  # the proven run says why
+        s = np.linspace(0.0, 1.0, SCREEN_SAMPLES * (way.shape[0] - 1) + 1)
+        poses = motion.body_poses_at(s)
+        d, k = self.world.distances(poses)
+        self.times["screen"] = self.times.get("screen", 0.0) + time.perf_counter() - t0
+        worst: dict = {}
+        for i in np.flatnonzero(d < self.problem.clearance):
+            j = _nearest_segment(way, poses[i])
+            if j not in worst or d[i] < d[worst[j]]:
+                worst[j] = i
+        return [
+            self._entry(j, float(s[i]), float(d[i]), self.world.names[k[i]], None, poses[i])
+            | {"found_by": "screen"}
+            for j, i in sorted(worst.items())
+        ]
+
+    def _entry(self, j, s, clr, with_, point, pose) -> dict:
+        return {
+            "attempt": self.attempts,
+            "s": s,
+            "clearance": clr,
+            "with": with_,
+            "point": None if point is None else [float(point[0]), float(point[1])],
+            "pose": None
+            if pose is None
+            else [float(pose[0]), float(pose[1]), math.degrees(float(pose[2]))],
+            "segment": int(j),
+        }
+
     def certify_and_repair(self, way: np.ndarray) -> bool:
         """Certify; split segments where it fails; False to re-plan or when time is up."""
         splits = np.zeros(way.shape[0] - 1, dtype=int)
         while time.monotonic() < self.deadline:
-            ok, clr, s, with_, point, pose = self._certify(way)
-            if ok:
-                self.certified_way = way
-                return True
-            if pose is not None:
-                j = _nearest_segment(way, pose)
-            else:
-                j = int(np.argmax(np.hypot(*np.diff(way[:, :2], axis=0).T)))
-            entry = {
-                "attempt": self.attempts,
-                "s": s,
-                "clearance": clr,
-                "with": with_,
-                "point": None if point is None else [float(point[0]), float(point[1])],
-                "pose": None
-                if pose is None
-                else [float(pose[0]), float(pose[1]), math.degrees(float(pose[2]))],
-                "segment": j,
-            }
-            if splits[j] >= MAX_SPLITS or way.shape[0] >= LIMITS["control_poses"]:
-                self.repairs.append({**entry, "repair": "replan", "margin": self.margin})
-                if self.room > 0:
-                    self.extra = min(2.0 * self.extra + MARGIN_REL * self.body.size, self.room)
-                return False
-            way = _split(way, j)
-            splits = np.insert(splits, j + 1, splits[j] + 1)
-            splits[j] += 1
-            self.repairs.append({**entry, "repair": "split", "keyframes": int(way.shape[0])})
+            failures = self._screen(way)
+            if not failures:
+                ok, clr, s, with_, point, pose = self._certify(way)
+                if ok:
+                    self.certified_way = way
+                    return True
+                if pose is not None:
+                    j = _nearest_segment(way, pose)
+                else:
+                    j = int(np.argmax(np.hypot(*np.diff(way[:, :2], axis=0).T)))
+                failures = [self._entry(j, s, clr, with_, point, pose) | {"found_by": "playback"}]
+            for entry in reversed(failures):  # from the last segment: indices stay valid
+                j = entry["segment"]
+                if splits[j] >= MAX_SPLITS or way.shape[0] >= LIMITS["control_poses"]:
+                    self.repairs.append({**entry, "repair": "replan", "margin": self.margin})
+                    if self.room > 0:
+                        self.extra = min(2.0 * self.extra + MARGIN_REL * self.body.size, self.room)
+                    return False
+                way = _split(way, j)
+                splits = np.insert(splits, j + 1, splits[j] + 1)
+                splits[j] += 1
+                self.repairs.append({**entry, "repair": "split", "keyframes": int(way.shape[0])})
         self.why = "the time ran out before a motion was certified"
         return False
 
@@ -366,10 +400,11 @@ def _finish(
     text = ""
     clearance = None
     if way is not None:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         scenario, text = planned_scenario(problem, way, body, source)
         run = run_scenario(scenario)
         times["report_run"] = time.perf_counter() - t0
+        times["report_run_cpu"] = time.process_time() - c0
         clearance = run.movers[0].collision.clearance.min
     times["total"] = time.monotonic() - t_start
     return PlanResult(
