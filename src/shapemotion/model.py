@@ -53,13 +53,13 @@ BODY_TYPES = ("box", "polygon", "ellipse")
 OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse")
 PROP_TYPES = ("box", "polygon", "ellipse", "circle")
 #: OMPL geometric planners that ``shapemotion plan`` offers (names as on its command line).
+#: Not PRM and PRM*: they grow their roadmap in a second thread, which calls the Python
+#: validity checker while solve() holds the interpreter, and OMPL 2.0.1's bindings hang.
 PLANNERS = (
     "rrtconnect",
     "rrt",
     "rrtstar",
     "informedrrtstar",
-    "prm",
-    "prmstar",
     "bitstar",
     "fmt",
     "kpiece",
@@ -132,7 +132,7 @@ DEFAULTS = MappingProxyType(
         "plan_kind": "through",
         #: state validity checks an anytime planner (rrtstar, prm, bitstar ...) may spend
         #: once it has a solution: a count, not a time, so that a seed fixes the result
-        "plan_checks": 20_000,
+        "plan_checks": 5_000,
     }
 )
 

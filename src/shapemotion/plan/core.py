@@ -22,7 +22,7 @@ import numpy as np
 from shapemotion.model import DEFAULTS, LIMITS, Scenario
 from shapemotion.pipeline import body_info, prepare_mover, run_scenario
 from shapemotion.plan.problem import PlanError, PlanProblem, resolve_problem
-from shapemotion.plan.search import import_ompl, search
+from shapemotion.plan.search import ANYTIME, import_ompl, search
 from shapemotion.plan.world import World
 from shapemotion.scenario import scenario_from_dict, scenario_to_toml
 
@@ -245,6 +245,13 @@ class _Run:
     def margin(self) -> float:
         return self.problem.clearance + self.extra
 
+    def _search_deadline(self) -> float:
+        """An anytime planner may use half the time left: certifying needs the rest."""
+        if self.problem.planner not in ANYTIME:
+            return self.deadline
+        now = time.monotonic()
+        return now + 0.5 * max(0.0, self.deadline - now)
+
     def search(self):
         p, body = self.problem, self.body
         sr = search(
@@ -256,7 +263,7 @@ class _Run:
             seed=p.seed + self.attempts,
             margin=self.margin,
             resolution=self.resolution,
-            deadline=self.deadline,
+            deadline=self._search_deadline(),
             offset=body.offset,
             a=body.a,
             b=body.b,

@@ -28,7 +28,7 @@ OMPL_HINT = (
 )
 
 #: Planners that improve a solution until told to stop; the others stop at their first.
-ANYTIME = ("rrtstar", "informedrrtstar", "prm", "prmstar", "bitstar")
+ANYTIME = ("rrtstar", "informedrrtstar", "bitstar")
 
 
 def import_ompl():
@@ -48,8 +48,6 @@ def _planner(og, name: str, si):
         "rrt": og.RRT,
         "rrtstar": og.RRTstar,
         "informedrrtstar": og.InformedRRTstar,
-        "prm": og.PRM,
-        "prmstar": og.PRMstar,
         "bitstar": og.BITstar,
         "fmt": og.FMT,
         "kpiece": og.KPIECE1,
