@@ -130,7 +130,7 @@ DEFAULTS = MappingProxyType(
         "plan_planner": "rrtconnect",
         "plan_time": 10.0,  # seconds for the whole plan: search, smoothing, repairs
         "plan_kind": "through",
-        #: state validity checks an anytime planner (rrtstar, prm, bitstar ...) may spend
+        #: state validity checks an anytime planner (rrtstar, informedrrtstar, bitstar) may spend
         #: once it has a solution: a count, not a time, so that a seed fixes the result
         "plan_checks": 5_000,
     }
