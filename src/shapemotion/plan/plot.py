@@ -74,7 +74,7 @@ def plan_png(result, *, dpi: int = 100, ghosts: int = 9) -> bytes:
             marker="o",
             mfc="none",
             color="tab:blue",
-            label="keyframes",
+            label="keyframes" if p.kind == "through" else "control poses",
         )
     if run is not None:
         ax.plot(*run.poses[:, :2].T, color="tab:blue", lw=1.6, label=f"shapemotion {p.kind} motion")
@@ -93,7 +93,7 @@ def plan_png(result, *, dpi: int = 100, ghosts: int = 9) -> bytes:
             marker="x",
             color="tab:red",
             ms=8,
-            label="contacts removed by repairs",
+            label="failures that repairs removed",
         )
     ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.6", lw=0.6, ls="-.")
     ax.set_aspect("equal")
@@ -107,5 +107,5 @@ def plan_png(result, *, dpi: int = 100, ghosts: int = 9) -> bytes:
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize=8)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    fig.savefig(buf, format="png", bbox_inches="tight")  # the legend sits below the axes
     return buf.getvalue()
