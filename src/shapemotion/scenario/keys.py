@@ -25,6 +25,8 @@ from shapemotion.model import (
     MOTIONS,
     OBJECTIVES,
     OBSTACLE_TYPES,
+    PLAN_KINDS,
+    PLANNERS,
     PROP_TYPES,
 )
 
@@ -38,6 +40,7 @@ __all__ = [
     "MOVER",
     "OBSTACLE_EXTRA",
     "OPTIMIZE",
+    "PLAN",
     "PLAYBACK",
     "PROP_EXTRA",
     "SHAPES",
@@ -189,6 +192,7 @@ TOP = (
         "table",
         "random scenes around this one, for `shapemotion trials` (docs/trials.md)",
     ),
+    Key("plan", {"$ref": "#/$defs/plan"}, "table", "settings of `shapemotion plan`"),
 )
 
 MOVER = (
@@ -447,6 +451,74 @@ OPTIMIZE = (
     ),
 )
 
+PLAN = (
+    Key(
+        "mover",
+        NAME,
+        "string",
+        "the mover to plan; required when there are several movers",
+        default_text="the only mover",
+    ),
+    Key(
+        "start",
+        {"$ref": "#/$defs/pose"},
+        "`[x, y, theta]`",
+        "start pose of the body's own frame",
+        "length, length, degrees",
+        default_text="the mover's first pose",
+    ),
+    Key(
+        "goal",
+        {"$ref": "#/$defs/pose"},
+        "`[x, y, theta]`",
+        "goal pose of the body's own frame (reached up to whole turns)",
+        "length, length, degrees",
+        default_text="the mover's last pose",
+    ),
+    Key(
+        "bounds",
+        array(number(), 4, 4),
+        "`[x0, y0, x1, y1]`",
+        "where the body's reference point may go, x0 < x1 and y0 < y1",
+        "length",
+        default_text="the obstacles' and poses' box grown by the body's size",
+    ),
+    Key(
+        "planner",
+        {"enum": list(PLANNERS)},
+        "string",
+        ", ".join(f"`{p}`" for p in PLANNERS) + " (OMPL's geometric planners)",
+        default=DEFAULTS["plan_planner"],
+    ),
+    Key(
+        "time",
+        number(0, LIMITS["plan_time"], open_lo=True),
+        "number",
+        f"seconds for the whole plan (search, smoothing, repairs), at most "
+        f"{_short(LIMITS['plan_time'])}",
+        "seconds",
+        default=DEFAULTS["plan_time"],
+    ),
+    Key("seed", integer(0, 2**32 - 1), "integer", "seed of OMPL's RNG", default=DEFAULTS["seed"]),
+    Key(
+        "clearance",
+        NONNEG,
+        "number",
+        "distance from obstacles the planned motion must keep to be certified",
+        "length",
+        default=DEFAULTS["clearance"],
+    ),
+    Key(
+        "kind",
+        {"enum": list(PLAN_KINDS)},
+        "string",
+        "motion fitted to the waypoints: `through` or `bspline`",
+        default=DEFAULTS["plan_kind"],
+    ),
+    Key("e", E, "number", "shape ratio of the planned motion", default_text="the mover's e"),
+    Key("frame", FRAME, "string", "frame of the planned motion", default_text="the mover's frame"),
+)
+
 # The [family] tables (shapemotion trials) live in their own module, which reads the value
 # schemas above: imported here, after them.
 from shapemotion.scenario.family_keys import (  # noqa: E402
@@ -472,6 +544,7 @@ TABLES = MappingProxyType(
         "family.obstacles": FAMILY_OBSTACLE,
         "family.jitter": FAMILY_JITTER,
         "family.settings": FAMILY_SETTINGS,
+        "plan": PLAN,
     }
 )
 
