@@ -21,8 +21,8 @@ from shapemotion.cli.commands import (
 )
 from shapemotion.cli.common import Parser
 from shapemotion.cli.fit_command import add_fit_parser
-from shapemotion.cli.trials_command import add_trials_parser
 from shapemotion.cli.plan_command import add_plan_parser
+from shapemotion.cli.trials_command import add_trials_parser
 from shapemotion.model import DEFAULTS, FRAMES, LIMITS, MOTIONS, OBJECTIVES
 
 _FRAME_HELP = (
