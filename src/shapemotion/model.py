@@ -22,7 +22,9 @@ __all__ = [
     "OBJECTIVES",
     "OBSTACLE_TYPES",
     "PROP_TYPES",
+    "WORLD_TYPES",
     "Box",
+    "CellBlock",
     "Circle",
     "Ellipse",
     "Mover",
@@ -31,12 +33,14 @@ __all__ = [
     "Overrides",
     "Playback",
     "PolygonShape",
+    "PolygonWithHoles",
     "Prop",
     "Scenario",
     "Segment",
     "Shape",
     "Study",
     "VaryPose",
+    "WorldFile",
 ]
 
 FRAMES = ("start", "world", "pair")
@@ -47,7 +51,11 @@ MOTIONS = ("bezier", "bspline", "through")
 #: Scenario-file names of the shape types, per role (the model class in parentheses):
 #: box (Box), polygon (PolygonShape), ellipse (Ellipse), circle (Circle), segment (Segment).
 BODY_TYPES = ("box", "polygon", "ellipse")
-OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse")
+#: Obstacle types read from a file beside the scenario (scenario.worlds): a ROS map_server
+#: occupancy map, GeoJSON, WKT. Each becomes many obstacles (CellBlock, PolygonShape,
+#: PolygonWithHoles, Segment).
+WORLD_TYPES = ("map", "geojson", "wkt")
+OBSTACLE_TYPES = ("circle", "box", "polygon", "segment", "ellipse", *WORLD_TYPES)
 PROP_TYPES = ("box", "polygon", "ellipse", "circle")
 OBJECTIVES = ("swept_area", "object_norm_length", "path_length", "swept_overlap_area")
 
@@ -71,6 +79,8 @@ LIMITS = MappingProxyType(
         "weight_ratio": 1e4,  # largest / smallest weight of one motion
         "min_tolerance": 1e-9,  # relative collision tolerance, lower end
         "file_bytes": 64 * 1024 * 1024,
+        # cells of one occupancy map: 4× the 2,048² map that loads in < 3 s (docs/scenarios.md)
+        "map_cells": 4_096 * 4_096,
         "name_chars": 100,
         "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
         "study_values": 64,  # values of one [study] key (e values, weight lists)
@@ -161,7 +171,48 @@ class Segment:
     radius: float = 0.0
 
 
-Shape = Box | PolygonShape | Ellipse | Circle | Segment
+@dataclass(frozen=True)
+class PolygonWithHoles:
+    """A polygon with holes: a simple outer ring and simple inner rings inside it.
+
+    Rings are written without a closing vertex, either winding; the holes must not
+    overlap each other or cross the shell (they may touch it at single points).
+    """
+
+    shell: tuple[Point, ...]
+    holes: tuple[tuple[Point, ...], ...]
+
+
+@dataclass(frozen=True)
+class CellBlock:
+    """The block of occupancy-map cells ``[i0, i1) × [j0, j1)``, a rectangle.
+
+    Cell ``(i, j)`` (column i, row j counted from the bottom) covers
+    ``origin + R(yaw) · ([i, i + 1] × [j, j + 1]) · resolution``. Corners are computed
+    from the integer indices, so blocks that share an edge share its coordinates exactly.
+    """
+
+    cells: tuple[int, int, int, int]  # (i0, j0, i1, j1), half-open
+    origin: Point = (0.0, 0.0)
+    yaw: float = 0.0  # radians
+    resolution: float = 1.0
+
+
+Shape = Box | PolygonShape | Ellipse | Circle | Segment | PolygonWithHoles | CellBlock
+
+
+@dataclass(frozen=True)
+class WorldFile:
+    """The ``[[obstacles]]`` table that read a world file (``type`` in :data:`WORLD_TYPES`).
+
+    ``file`` is the resolved path (None for an inline ``wkt``); ``options`` the table's
+    other keys, sorted, as written. Writing a scenario writes this table back once.
+    """
+
+    type: str
+    name: str
+    file: str | None
+    options: tuple[tuple[str, object], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -207,8 +258,11 @@ class Mover:
 
 @dataclass(frozen=True)
 class Obstacle:
+    """A static shape. ``world`` is the world file it was read from, if any."""
+
     name: str
     shape: Shape
+    world: WorldFile | None = None
 
 
 @dataclass(frozen=True)

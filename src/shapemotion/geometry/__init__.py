@@ -4,6 +4,7 @@ and the one place that turns model shapes into vertices, pymunk shapes and shape
 - :mod:`~shapemotion.geometry.validity`: simple-polygon checks and signed area.
 - :mod:`~shapemotion.geometry.moments`: area moments and the inertia ellipse (Eq. 4).
 - :mod:`~shapemotion.geometry.convex`: convexity and the split into convex pieces.
+- :mod:`~shapemotion.geometry.holes`: polygons with holes (validity, convex pieces).
 - :mod:`~shapemotion.geometry.shapes`: every model shape as an outline, pymunk shapes,
   shapely geometry, convex parts and (for bodies) its principal frame; cached per shape.
 
@@ -12,6 +13,7 @@ read-only cached) arrays; nothing is modified in place.
 """
 
 from shapemotion.geometry.convex import convex_pieces, is_convex
+from shapemotion.geometry.holes import holed_pieces, holed_polygon
 from shapemotion.geometry.moments import (
     InertiaEllipse,
     inertia_ellipse,
@@ -24,9 +26,11 @@ from shapemotion.geometry.shapes import (
     BodyFrame,
     body_frame,
     box_vertices,
+    cell_corners,
     convex_parts,
     ellipse_vertices,
     outline,
+    piece_bound,
     piece_count,
     pymunk_shapes,
     shape_bounds,
@@ -42,12 +46,16 @@ __all__ = [
     "InertiaEllipse",
     "body_frame",
     "box_vertices",
+    "cell_corners",
     "convex_parts",
     "convex_pieces",
     "ellipse_vertices",
+    "holed_pieces",
+    "holed_polygon",
     "inertia_ellipse",
     "is_convex",
     "outline",
+    "piece_bound",
     "piece_count",
     "polygon_area",
     "polygon_moments",

@@ -20,7 +20,7 @@ from shapemotion.geometry.validity import (
     validate_polygon,
 )
 
-__all__ = ["convex_pieces", "is_convex"]
+__all__ = ["convex_pieces", "is_convex", "merged_pieces", "triangle_indices"]
 
 
 def is_convex(vertices) -> bool:
@@ -97,7 +97,16 @@ def convex_pieces(vertices) -> list[np.ndarray]:
     v = validate_polygon(vertices)
     if is_convex(v):
         return [drop_collinear(v)]
-    faces = _hertel_mehlhorn(v, _triangulate(v))
+    return merged_pieces(v, triangle_indices(shapely.Polygon(v), v))
+
+
+def merged_pieces(v: np.ndarray, tris: np.ndarray) -> list[np.ndarray]:
+    """Convex CCW pieces from CCW triangles ``tris`` (T, 3) of vertices ``v`` (M, 2).
+
+    The triangles are merged across diagonals while the union stays convex
+    (Hertel–Mehlhorn, :func:`_hertel_mehlhorn`), then straight-on vertices are dropped.
+    """
+    faces = _hertel_mehlhorn(v, tris)
     # Drop straight-on vertices of all faces at once (merges across a diagonal
     # that meets the boundary straight leave one), then split into pieces.
     sizes = np.array([len(f) for f in faces])
@@ -120,9 +129,13 @@ def convex_pieces(vertices) -> list[np.ndarray]:
     ]
 
 
-def _triangulate(v: np.ndarray) -> np.ndarray:
-    """Counter-clockwise triangles of a CCW simple polygon, as vertex indices (T, 3)."""
-    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(shapely.Polygon(v)))
+def triangle_indices(polygon, v: np.ndarray) -> np.ndarray:
+    """CCW triangles of a shapely polygon (holes allowed) as indices into ``v`` (T, 3).
+
+    GEOS's constrained Delaunay triangulation keeps every ring edge and adds no
+    vertex, so each corner is one of ``v`` (the rings' vertices).
+    """
+    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))
     corners = shapely.get_coordinates(tris).reshape(len(tris), 4, 2)[:, :3]
     index = {(x, y): k for k, (x, y) in enumerate(v.tolist())}
     try:

@@ -1,6 +1,6 @@
 """Every model shape as vertices, pymunk shapes and shapely geometry: the one dispatch.
 
-The model has five shape types (:data:`shapemotion.model.Shape`). Each is described
+The model has seven shape types (:data:`shapemotion.model.Shape`). Each is described
 once here, in :data:`_KINDS`: its scenario-file name, its outline polygon and its
 bounding box. Everything else (pymunk shapes, shapely geometry, convex parts, the
 principal frame of a body) is built from those, so no other module needs to ask
@@ -26,18 +26,31 @@ import numpy as np
 from shapemotion._validate import number
 from shapemotion.errors import InputError
 from shapemotion.geometry.convex import convex_pieces, is_convex
+from shapemotion.geometry.holes import holed_pieces, holed_polygon, keyhole_ring
 from shapemotion.geometry.moments import InertiaEllipse, inertia_ellipse, to_principal
 from shapemotion.geometry.validity import as_point, validate_polygon
-from shapemotion.model import DEFAULTS, LIMITS, Box, Circle, Ellipse, PolygonShape, Segment
+from shapemotion.model import (
+    DEFAULTS,
+    LIMITS,
+    Box,
+    CellBlock,
+    Circle,
+    Ellipse,
+    PolygonShape,
+    PolygonWithHoles,
+    Segment,
+)
 
 __all__ = [
     "ROUND_SEGMENTS",
     "BodyFrame",
     "body_frame",
     "box_vertices",
+    "cell_corners",
     "convex_parts",
     "ellipse_vertices",
     "outline",
+    "piece_bound",
     "piece_count",
     "pymunk_shapes",
     "shape_bounds",
@@ -177,6 +190,9 @@ class _Kind:
     count: Callable = lambda shape: 0  # what the vertices or segments limit counts
     pymunk: Callable | None = None  # (shape, body) -> pymunk shapes; None: convex Polys
     convex: bool = False  # its outline is convex by construction (no split needed)
+    pieces: Callable | None = None  # shape -> convex pieces; None: split the outline
+    shapely: Callable | None = None  # shape -> shapely geometry; None: Polygon(outline)
+    bound: Callable = lambda shape: 1  # at most this many convex pieces, cheaply
 
     @property
     def round(self) -> bool:
@@ -267,11 +283,72 @@ def _segment_radius(shape: Segment) -> float:
     return r
 
 
+def cell_corners(block: CellBlock) -> np.ndarray:
+    """The four corners (4, 2) of a block of map cells, counter-clockwise.
+
+    Each corner is ``origin + R(yaw) · (i, j) · resolution`` from its integer indices
+    (docs/scenarios.md, "Map obstacles"): never accumulated, so the corners that two
+    neighbouring blocks share are the same floats.
+
+    Examples
+    --------
+    >>> from shapemotion.model import CellBlock
+    >>> cell_corners(CellBlock((2, 0, 4, 1), origin=(1.0, -1.0), resolution=0.5)).tolist()
+    [[2.0, -1.0], [3.0, -1.0], [3.0, -0.5], [2.0, -0.5]]
+    """
+    i0, j0, i1, j1 = (int(k) for k in block.cells)
+    if not (i0 < i1 and j0 < j1):
+        raise InputError(f"CellBlock.cells: expected i0 < i1 and j0 < j1, got {block.cells!r}")
+    o = as_point(block.origin, "CellBlock.origin")
+    res = number(block.resolution, "CellBlock.resolution", positive=True)
+    yaw = number(block.yaw, "CellBlock.yaw")
+    i = np.array([i0, i1, i1, i0], dtype=np.float64) * res
+    j = np.array([j0, j0, j1, j1], dtype=np.float64) * res
+    if yaw == 0.0:  # the common case, exact to one rounding per coordinate
+        return np.column_stack([o[0] + i, o[1] + j])
+    c, sn = math.cos(yaw), math.sin(yaw)
+    return np.column_stack([o[0] + (c * i - sn * j), o[1] + (sn * i + c * j)])
+
+
+def _cells_bounds(block: CellBlock):
+    v = cell_corners(block)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return lo[0], lo[1], hi[0], hi[1], v[0, 0], v[0, 1]
+
+
+def _holed_outline(shape: PolygonWithHoles, segments: int) -> np.ndarray:
+    holed_polygon(shape.shell, shape.holes, "PolygonWithHoles")
+    return keyhole_ring(shape.shell, shape.holes)
+
+
+def _holed_bounds(shape: PolygonWithHoles):
+    return _polygon_bounds(PolygonShape(shape.shell))
+
+
+def _holed_count(shape: PolygonWithHoles) -> int:
+    return len(shape.shell) + sum(len(h) for h in shape.holes)
+
+
 _KINDS: dict[type, _Kind] = {
     Box: _Kind("box", _box_outline, _box_bounds, convex=True),
     PolygonShape: _Kind(
-        "polygon", _polygon_outline, _polygon_bounds, count=lambda shape: len(shape.vertices)
+        "polygon",
+        _polygon_outline,
+        _polygon_bounds,
+        count=lambda shape: len(shape.vertices),
+        bound=lambda shape: max(1, len(shape.vertices) - 2),
     ),
+    # a triangulation of n vertices in h + 1 rings has n + 2h - 2 triangles
+    PolygonWithHoles: _Kind(
+        "polygon_with_holes",
+        _holed_outline,
+        _holed_bounds,
+        count=_holed_count,
+        pieces=lambda shape: holed_pieces(shape.shell, shape.holes, "PolygonWithHoles"),
+        shapely=lambda shape: holed_polygon(shape.shell, shape.holes, "PolygonWithHoles"),
+        bound=lambda shape: _holed_count(shape) + 2 * len(shape.holes) - 2,
+    ),
+    CellBlock: _Kind("cells", lambda shape, _: cell_corners(shape), _cells_bounds, convex=True),
     Ellipse: _Kind(
         "ellipse",
         _ellipse_outline,
@@ -290,7 +367,8 @@ def _kind(shape) -> _Kind:
     kind = _KINDS.get(type(shape))
     if kind is None:
         raise TypeError(
-            f"shape: expected Box, PolygonShape, Ellipse, Circle or Segment, got {shape!r}"
+            "shape: expected Box, PolygonShape, Ellipse, Circle, Segment, PolygonWithHoles or "
+            f"CellBlock, got {shape!r}"
         )
     return kind
 
@@ -352,7 +430,9 @@ def outline(shape, segments: int = DEFAULTS["segments"]) -> np.ndarray:
     Returns
     -------
     ndarray, shape (M, 2)
-        Counter-clockwise and simple; read-only (cached per shape).
+        Counter-clockwise and simple; read-only (cached per shape). A
+        PolygonWithHoles gives its keyhole ring (:func:`~shapemotion.geometry.holes.
+        keyhole_ring`, for drawing); its pieces and shapely geometry keep the holes.
 
     Raises
     ------
@@ -413,8 +493,11 @@ def convex_parts(shape) -> tuple[np.ndarray, ...]:
     >>> [len(p) for p in convex_parts(L)]
     [4, 4]
     """
+    kind = _kind(shape)
+    if kind.pieces is not None:
+        return tuple(_frozen(p) for p in kind.pieces(shape))
     verts = outline(shape)
-    if _kind(shape).convex or is_convex(verts):
+    if kind.convex or is_convex(verts):
         return (verts,)
     return tuple(_frozen(p) for p in convex_pieces(verts))
 
@@ -422,6 +505,18 @@ def convex_parts(shape) -> tuple[np.ndarray, ...]:
 def piece_count(shape) -> int:
     """How many convex pieces :func:`pymunk_shapes` makes of a shape (1 but for polygons)."""
     return 1 if _kind(shape).round else len(convex_parts(shape))
+
+
+def piece_bound(shape) -> int:
+    """At most how many convex pieces a shape makes, without splitting it.
+
+    Examples
+    --------
+    >>> from shapemotion.model import PolygonShape
+    >>> piece_bound(PolygonShape(((0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2))))
+    4
+    """
+    return _kind(shape).bound(shape)
 
 
 def pymunk_shapes(shape, body) -> list:
@@ -470,6 +565,8 @@ def shapely_geometry(shape, round_segments: int = ROUND_SEGMENTS):
     import shapely
 
     kind = _kind(shape)
+    if kind.shapely is not None:
+        return kind.shapely(shape)
     if kind.name == "segment" and _segment_radius(shape) == 0:
         a, b = as_point(shape.a, "Segment.a"), as_point(shape.b, "Segment.b")
         return shapely.Point(a) if np.array_equal(a, b) else shapely.LineString([a, b])
