@@ -10,9 +10,17 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from shapemotion.errors import InputError
-from shapemotion.geometry import outline
+from shapemotion.geometry import outline, shapely_geometry
 from shapemotion.measure.swept import SweptRegion
-from shapemotion.model import Box, Circle, Ellipse, PolygonShape, Segment
+from shapemotion.model import (
+    Box,
+    CellBlock,
+    Circle,
+    Ellipse,
+    PolygonShape,
+    PolygonWithHoles,
+    Segment,
+)
 
 __all__ = ["ROUND_SEGMENTS", "obstacle_geometry", "swept_overlap_area"]
 
@@ -71,6 +79,8 @@ def obstacle_geometry(shape) -> BaseGeometry:
         return shapely.Polygon(outline(shape, segments=ROUND_SEGMENTS))
     if isinstance(shape, Box | PolygonShape | Ellipse):
         return shapely.Polygon(outline(shape))
+    if isinstance(shape, PolygonWithHoles | CellBlock):
+        return shapely_geometry(shape)  # holes kept
     raise InputError(
         f"shape: expected a Box, PolygonShape, Ellipse, Circle or Segment, got {shape!r}"
     )
@@ -111,7 +121,9 @@ def swept_overlap_area(region, obstacle_geoms) -> float:
     for i, g in enumerate(obstacle_geoms):
         if isinstance(g, BaseGeometry):
             geoms.append(g)
-        elif isinstance(g, Box | PolygonShape | Ellipse | Circle | Segment):
+        elif isinstance(
+            g, Box | PolygonShape | Ellipse | Circle | Segment | PolygonWithHoles | CellBlock
+        ):
             geoms.append(obstacle_geometry(g))
         else:
             raise InputError(f"obstacle_geoms[{i}]: expected a shapely geometry, got {g!r}")

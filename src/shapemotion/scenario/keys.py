@@ -29,6 +29,7 @@ from shapemotion.model import (
 )
 
 __all__ = [
+    "MAP_UNKNOWN_DEFAULT",
     "MOVER",
     "OBSTACLE_EXTRA",
     "OPTIMIZE",
@@ -41,6 +42,7 @@ __all__ = [
     "TOP",
     "VARY",
     "VARY_POSE",
+    "WORLD_SHAPES",
     "Key",
     "names",
     "required",
@@ -283,6 +285,28 @@ SHAPES = MappingProxyType(
         ),
     }
 )
+
+#: What a map's unknown cells are unless the table says (docs/scenarios.md argues it).
+MAP_UNKNOWN_DEFAULT = "obstacle"
+_FILE = {"type": "string", "minLength": 1, "description": "a path, relative to the scenario file"}
+_LINE_RADIUS = Key("radius", NONNEG | {"description": "of the segments of lines"}, default=0.0)
+
+#: World files: each such obstacle table becomes many obstacles (scenario/worlds.py).
+WORLD_SHAPES = MappingProxyType(
+    {
+        "map": (
+            Key("file", _FILE | {"description": "a ROS map_server YAML"}, required=True),
+            Key("unknown", {"enum": ["obstacle", "free"]}, default=MAP_UNKNOWN_DEFAULT),
+        ),
+        "geojson": (Key("file", _FILE, required=True), _LINE_RADIUS),
+        "wkt": (
+            Key("file", _FILE | {"description": "give file or wkt"}),
+            Key("wkt", {"type": "string", "description": "inline WKT; give file or wkt"}),
+            _LINE_RADIUS,
+        ),
+    }
+)
+SHAPES = MappingProxyType({**SHAPES, **WORLD_SHAPES})
 
 OBSTACLE_EXTRA = (Key("name", NAME, required=True),)
 

@@ -16,6 +16,7 @@ table come from :mod:`shapemotion.scenario.keys`; the ``[playback]``, ``[study]`
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import tomllib
@@ -27,6 +28,7 @@ from shapemotion import geometry
 from shapemotion.errors import ScenarioError
 from shapemotion.model import (
     LIMITS,
+    WORLD_TYPES,
     Box,
     Circle,
     Ellipse,
@@ -61,6 +63,7 @@ from shapemotion.scenario.fields import (
 )
 from shapemotion.scenario.preflight import mover_problem
 from shapemotion.scenario.tables import e_value, optimize_table, playback_table, study_table
+from shapemotion.scenario.worlds import world_obstacles
 
 __all__ = ["load_scenario", "scenario_from_dict"]
 
@@ -375,7 +378,14 @@ def _scenario(data, default_name: str, source: str | None) -> Scenario:
     movers = _entries(top, "movers", _mover, names)
     if not movers:
         raise Bad("movers", "a scenario needs at least one mover, got none")
-    obstacles = _entries(top, "obstacles", _obstacle, names)
+    base = Path(source).parent if source else Path.cwd()  # world files are found from here
+    obstacles = _entries(top, "obstacles", functools.partial(_obstacle, base=base), names)
+    if len(obstacles) > LIMITS["obstacles"]:
+        raise Bad(
+            "obstacles",
+            f"the obstacles and world files give {len(obstacles)} obstacles; the limit is "
+            f"{LIMITS['obstacles']}",
+        )
     _check_pieces(obstacles)
     props = _entries(top, "props", _prop, names)
     playback = playback_table(top["playback"]) if "playback" in top else Playback()
@@ -402,8 +412,9 @@ def _entries(top: dict, kind: str, read, names: _Names) -> list:
     out = []
     for i, entry in enumerate(raw):
         item = read(entry, f"{kind}[{i}]")
-        names.claim(item.name, f"{kind}[{i}].name")
-        out.append(item)
+        for it in item if isinstance(item, list) else [item]:  # a world file gives many
+            names.claim(it.name, f"{kind}[{i}].name")
+            out.append(it)
     return out
 
 
@@ -512,11 +523,13 @@ def _check_motion(mover: Mover, path: str) -> None:
         raise Bad(f"{path}.{'poses' if mover.motion == 'through' else 'weights'}", problem)
 
 
-def _obstacle(value, path: str) -> Obstacle:
+def _obstacle(value, path: str, base: Path) -> Obstacle | list[Obstacle]:
     t = as_table(value, path)
     if "name" not in t:
         raise Bad(f"{path}.name", "missing (required)")
     nm = name_text(t["name"], f"{path}.name")
+    if t.get("type") in WORLD_TYPES:
+        return world_obstacles(t, path, nm, base)
     return Obstacle(nm, _shape(t, path, "obstacle", _OBSTACLE_KEYS))
 
 
@@ -540,10 +553,7 @@ def _prop(value, path: str) -> Prop:
 def _check_pieces(obstacles) -> None:
     limit = LIMITS["convex_pieces"]
     # A simple polygon with M vertices has at most M - 2 convex pieces.
-    bound = sum(
-        max(1, geometry.vertex_count(o.shape) - 2) if isinstance(o.shape, PolygonShape) else 1
-        for o in obstacles
-    )
+    bound = sum(geometry.piece_bound(o.shape) for o in obstacles)
     if bound <= limit:
         return
     total = 0

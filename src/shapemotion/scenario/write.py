@@ -70,6 +70,20 @@ def _shape_dict(shape) -> dict:
     return d
 
 
+def _obstacle_dicts(obstacles) -> list[dict]:
+    """Obstacle tables; the obstacles of one world file as that file's table, once."""
+    out, seen = [], set()
+    for o in obstacles:
+        w = o.world
+        if w is None:
+            out.append({"name": o.name, **_shape_dict(o.shape)})
+        elif w not in seen:
+            seen.add(w)
+            file = {} if w.file is None else {"file": w.file}
+            out.append({"name": w.name, "type": w.type, **file, **dict(w.options)})
+    return out
+
+
 def _mover_dict(m) -> dict:
     d = {
         "name": m.name,
@@ -143,7 +157,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         out["description"] = sc.description
     out["movers"] = [_mover_dict(m) for m in sc.movers]
     if sc.obstacles:
-        out["obstacles"] = [{"name": o.name, **_shape_dict(o.shape)} for o in sc.obstacles]
+        out["obstacles"] = _obstacle_dicts(sc.obstacles)
     if sc.props:
         out["props"] = [
             {

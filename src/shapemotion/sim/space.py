@@ -18,7 +18,7 @@ import pymunk
 from shapemotion import model
 from shapemotion._validate import number
 from shapemotion.errors import InputError, LimitError
-from shapemotion.geometry import convex_pieces, outline, polygon_moments
+from shapemotion.geometry import convex_parts, convex_pieces, outline, polygon_moments
 from shapemotion.sim.checks import check_limits, check_track, track_poses
 from shapemotion.sim.query import NUDGE, turned
 from shapemotion.sim.records import Scene, Track
@@ -99,11 +99,11 @@ def _static_shapes(
         pieces = [_box_corners(sh, what)]
     else:
         try:
-            if isinstance(sh, model.Ellipse):
-                pieces = [outline(sh).tolist()]  # convex by construction: no need to split
-            else:
+            if isinstance(sh, model.PolygonShape):
                 # pymunk.Poly silently takes the convex hull: a concave outline is split
                 pieces = [p.tolist() for p in convex_pieces(outline(sh))]
+            else:  # ellipses, map cells, polygons with holes: geometry's convex pieces
+                pieces = [p.tolist() for p in convex_parts(sh)]
         except (ValueError, TypeError) as exc:
             raise InputError(f"{what}: {exc}") from exc
     xs = [q[0] for p in pieces for q in p]
