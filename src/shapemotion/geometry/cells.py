@@ -2,7 +2,7 @@
 
 A rectangle of cells is convex, so each block is one pymunk piece. One piece per cell
 would put a 2,048² map of walls far over the piece limit; blocks keep it to about
-the number of wall runs (docs/scenarios.md, "Map obstacles").
+the number of wall runs (docs/scenarios.md, "World files").
 """
 
 from __future__ import annotations

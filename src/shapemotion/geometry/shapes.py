@@ -287,7 +287,7 @@ def cell_corners(block: CellBlock) -> np.ndarray:
     """The four corners (4, 2) of a block of map cells, counter-clockwise.
 
     Each corner is ``origin + R(yaw) · (i, j) · resolution`` from its integer indices
-    (docs/scenarios.md, "Map obstacles"): never accumulated, so the corners that two
+    (docs/scenarios.md, "World files"): never accumulated, so the corners that two
     neighbouring blocks share are the same floats.
 
     Examples
@@ -296,24 +296,32 @@ def cell_corners(block: CellBlock) -> np.ndarray:
     >>> cell_corners(CellBlock((2, 0, 4, 1), origin=(1.0, -1.0), resolution=0.5)).tolist()
     [[2.0, -1.0], [3.0, -1.0], [3.0, -0.5], [2.0, -0.5]]
     """
-    i0, j0, i1, j1 = (int(k) for k in block.cells)
+    return np.array(_cell_xy(block), dtype=np.float64)
+
+
+def _cell_xy(block: CellBlock) -> list[tuple[float, float]]:
+    # plain floats: the bounds of thousands of blocks are asked for on every run
+    try:
+        i0, j0, i1, j1 = (int(k) for k in block.cells)
+        (ox, oy), res, yaw = (float(v) for v in block.origin), float(block.resolution), block.yaw
+        yaw = float(yaw)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"CellBlock: bad fields {block!r}") from exc
     if not (i0 < i1 and j0 < j1):
         raise InputError(f"CellBlock.cells: expected i0 < i1 and j0 < j1, got {block.cells!r}")
-    o = as_point(block.origin, "CellBlock.origin")
-    res = number(block.resolution, "CellBlock.resolution", positive=True)
-    yaw = number(block.yaw, "CellBlock.yaw")
-    i = np.array([i0, i1, i1, i0], dtype=np.float64) * res
-    j = np.array([j0, j0, j1, j1], dtype=np.float64) * res
+    if not (res > 0 and all(map(math.isfinite, (ox, oy, res, yaw)))):
+        raise InputError(f"CellBlock: needs a finite origin and yaw, resolution > 0: {block!r}")
+    ij = ((i0 * res, j0 * res), (i1 * res, j0 * res), (i1 * res, j1 * res), (i0 * res, j1 * res))
     if yaw == 0.0:  # the common case, exact to one rounding per coordinate
-        return np.column_stack([o[0] + i, o[1] + j])
+        return [(ox + i, oy + j) for i, j in ij]
     c, sn = math.cos(yaw), math.sin(yaw)
-    return np.column_stack([o[0] + (c * i - sn * j), o[1] + (sn * i + c * j)])
+    return [(ox + (c * i - sn * j), oy + (sn * i + c * j)) for i, j in ij]
 
 
 def _cells_bounds(block: CellBlock):
-    v = cell_corners(block)
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    return lo[0], lo[1], hi[0], hi[1], v[0, 0], v[0, 1]
+    xy = _cell_xy(block)
+    xs, ys = [p[0] for p in xy], [p[1] for p in xy]
+    return min(xs), min(ys), max(xs), max(ys), xy[0][0], xy[0][1]
 
 
 def _holed_outline(shape: PolygonWithHoles, segments: int) -> np.ndarray:
@@ -458,6 +466,7 @@ def vertex_count(shape) -> int:
     return _kind(shape).count(shape)
 
 
+@_cached  # culling and the overlap ask for every obstacle's box on every run
 def shape_bounds(shape) -> tuple[float, float, float, float, float, float]:
     """``(xmin, ymin, xmax, ymax, px, py)``: a box that contains the shape, and a point of it.
 
