@@ -385,3 +385,29 @@ def test_bad_world_files_are_one_line_exit_2_and_nothing_written(case, tmp_path,
     assert not out.exists()
     with pytest.raises(ScenarioError):
         sm.load_scenario(path)
+
+
+@pytest.mark.parametrize(
+    ("change", "fragment"),
+    [
+        ({"origin": [0, 0]}, "m.yaml: origin: must be [x, y, yaw]"),
+        ({"negate": 2}, "m.yaml: negate: must be 0, 1, true or false, got 2"),
+        ({"free_thresh": 0.9}, "m.yaml: free_thresh: must be at most occupied_thresh"),
+        ({"mode": "foo"}, "m.yaml: mode: unknown mode 'foo'"),
+        ({"frame": "map"}, "m.yaml: frame: unknown key for a map YAML"),
+        ({"resolution": 0}, "m.yaml: resolution: must be > 0, got 0"),
+    ],
+)
+def test_bad_map_yaml_values_name_the_key(tmp_path, change, fragment):
+    _write_map(tmp_path, np.zeros((2, 2)), **change)
+    with pytest.raises(ScenarioError) as info:
+        _map_obstacles(tmp_path)
+    assert f"obstacles[0].file: {tmp_path / 'm.yaml'}: " in str(info.value)
+    assert fragment in str(info.value)
+
+
+def test_a_16_bit_image_is_refused(tmp_path):
+    _write_map(tmp_path, np.zeros((2, 2)))
+    Image.fromarray(np.array([[0, 65535]], dtype=np.uint16)).save(tmp_path / "m.png")
+    with pytest.raises(ScenarioError, match=r"in mode I;16; map_server reads 8-bit images"):
+        _map_obstacles(tmp_path)

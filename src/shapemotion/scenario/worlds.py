@@ -78,10 +78,13 @@ def world_obstacles(t: dict, path: str, name: str, base: Path) -> list[Obstacle]
 
 def _resolve(value, fpath: str, base: Path) -> Path:
     p = Path(string(value, fpath))
-    p = (p if p.is_absolute() else base / p).resolve()
-    if not p.is_file():
-        raise Bad(fpath, f"{p}: no such file")
-    size = p.stat().st_size
+    try:
+        p = (p if p.is_absolute() else base / p).resolve()
+        if not p.is_file():
+            raise Bad(fpath, f"{p}: no such file")
+        size = p.stat().st_size
+    except (OSError, ValueError) as exc:  # e.g. an embedded NUL character
+        raise Bad(fpath, f"{value!r}: not a usable path ({exc})") from None
     if size > LIMITS["file_bytes"]:
         raise Bad(fpath, f"{p}: {size} bytes; the limit is {LIMITS['file_bytes']} (file_bytes)")
     return p
@@ -199,7 +202,8 @@ def _pixels(ifile: Path, fpath: str, yfile: Path) -> np.ndarray:
             if w * h > LIMITS["map_cells"]:
                 raise Bad(fpath, f"{where}: {w} × {h} cells; the limit is {LIMITS['map_cells']}")
             if img.mode in ("I", "I;16", "I;16B", "I;16L", "F"):
-                raise Bad(fpath, f"{where}: a {img.mode} image; map_server reads 8-bit images")
+                msg = f"an image in mode {img.mode}; map_server reads 8-bit images"
+                raise Bad(fpath, f"{where}: {msg}")
             if img.mode not in ("L", "LA", "RGB", "RGBA"):
                 has_alpha = "transparency" in img.info or img.mode in ("PA", "RGBa", "La")
                 img = img.convert("RGBA" if has_alpha else ("L" if img.mode == "1" else "RGB"))
@@ -258,7 +262,7 @@ def _shapes_file(t: dict, path: str, base: Path, typ: str):
             raise Bad(f"{path}.file", "give the WKT as file or as an inline wkt (one of them)")
         if "wkt" in t:
             geom = _from_wkt(string(t["wkt"], f"{path}.wkt"), f"{path}.wkt", None)
-            return None, _geometry_parts(geom, radius, f"{path}.wkt", None, "wkt")
+            return None, _geometry_parts(geom, radius, f"{path}.wkt", None, "")
     fpath = f"{path}.file"
     file = _resolve(t["file"], fpath, base)
     text = _text(file, fpath)
@@ -340,8 +344,12 @@ def _geometry_parts(geom, radius: float, fpath: str, file: Path | None, place: s
     out = []
     for k, g in enumerate(subs):
         tag = f"[{k}]" if len(subs) > 1 else ""
+        empty = "an empty " if g.is_empty else "a "
         if g.geom_type not in ("Polygon", "LineString") or g.is_empty:
-            raise Bad(fpath, f"{where}{at}a {g.geom_type} is not an obstacle; allowed: {_ALLOWED}")
+            raise Bad(
+                fpath, f"{where}{at}{empty}{g.geom_type} is not an obstacle; allowed: {_ALLOWED}"
+            )
+        g = shapely.force_2d(g)  # a z coordinate, if any, plays no part
         xy = shapely.get_coordinates(g)
         if not np.all(np.isfinite(xy)) or np.abs(xy).max() > LIMITS["abs_value"]:
             raise Bad(fpath, f"{where}{at}coordinates must be finite and at most 1e9 in size")
