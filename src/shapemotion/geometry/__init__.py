@@ -5,6 +5,7 @@ and the one place that turns model shapes into vertices, pymunk shapes and shape
 - :mod:`~shapemotion.geometry.moments`: area moments and the inertia ellipse (Eq. 4).
 - :mod:`~shapemotion.geometry.convex`: convexity and the split into convex pieces.
 - :mod:`~shapemotion.geometry.holes`: polygons with holes (validity, convex pieces).
+- :mod:`~shapemotion.geometry.cells`: occupancy-map cells as blocks (rectangles).
 - :mod:`~shapemotion.geometry.shapes`: every model shape as an outline, pymunk shapes,
   shapely geometry, convex parts and (for bodies) its principal frame; cached per shape.
 
@@ -12,6 +13,7 @@ Every function takes vertices as an array of shape ``(M, 2)`` and returns new (o
 read-only cached) arrays; nothing is modified in place.
 """
 
+from shapemotion.geometry.cells import cell_blocks, cell_corners
 from shapemotion.geometry.convex import convex_pieces, is_convex
 from shapemotion.geometry.holes import holed_pieces, holed_polygon
 from shapemotion.geometry.moments import (
@@ -26,7 +28,6 @@ from shapemotion.geometry.shapes import (
     BodyFrame,
     body_frame,
     box_vertices,
-    cell_corners,
     convex_parts,
     ellipse_vertices,
     outline,
@@ -46,6 +47,7 @@ __all__ = [
     "InertiaEllipse",
     "body_frame",
     "box_vertices",
+    "cell_blocks",
     "cell_corners",
     "convex_parts",
     "convex_pieces",

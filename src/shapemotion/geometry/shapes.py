@@ -25,6 +25,7 @@ import numpy as np
 
 from shapemotion._validate import number
 from shapemotion.errors import InputError
+from shapemotion.geometry.cells import cell_bounds, cell_corners
 from shapemotion.geometry.convex import convex_pieces, is_convex
 from shapemotion.geometry.holes import holed_pieces, holed_polygon, keyhole_ring
 from shapemotion.geometry.moments import InertiaEllipse, inertia_ellipse, to_principal
@@ -46,7 +47,6 @@ __all__ = [
     "BodyFrame",
     "body_frame",
     "box_vertices",
-    "cell_corners",
     "convex_parts",
     "ellipse_vertices",
     "outline",
@@ -283,47 +283,6 @@ def _segment_radius(shape: Segment) -> float:
     return r
 
 
-def cell_corners(block: CellBlock) -> np.ndarray:
-    """The four corners (4, 2) of a block of map cells, counter-clockwise.
-
-    Each corner is ``origin + R(yaw) · (i, j) · resolution`` from its integer indices
-    (docs/scenarios.md, "World files"): never accumulated, so the corners that two
-    neighbouring blocks share are the same floats.
-
-    Examples
-    --------
-    >>> from shapemotion.model import CellBlock
-    >>> cell_corners(CellBlock((2, 0, 4, 1), origin=(1.0, -1.0), resolution=0.5)).tolist()
-    [[2.0, -1.0], [3.0, -1.0], [3.0, -0.5], [2.0, -0.5]]
-    """
-    return np.array(_cell_xy(block), dtype=np.float64)
-
-
-def _cell_xy(block: CellBlock) -> list[tuple[float, float]]:
-    # plain floats: the bounds of thousands of blocks are asked for on every run
-    try:
-        i0, j0, i1, j1 = (int(k) for k in block.cells)
-        (ox, oy), res, yaw = (float(v) for v in block.origin), float(block.resolution), block.yaw
-        yaw = float(yaw)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"CellBlock: bad fields {block!r}") from exc
-    if not (i0 < i1 and j0 < j1):
-        raise InputError(f"CellBlock.cells: expected i0 < i1 and j0 < j1, got {block.cells!r}")
-    if not (res > 0 and all(map(math.isfinite, (ox, oy, res, yaw)))):
-        raise InputError(f"CellBlock: needs a finite origin and yaw, resolution > 0: {block!r}")
-    ij = ((i0 * res, j0 * res), (i1 * res, j0 * res), (i1 * res, j1 * res), (i0 * res, j1 * res))
-    if yaw == 0.0:  # the common case, exact to one rounding per coordinate
-        return [(ox + i, oy + j) for i, j in ij]
-    c, sn = math.cos(yaw), math.sin(yaw)
-    return [(ox + (c * i - sn * j), oy + (sn * i + c * j)) for i, j in ij]
-
-
-def _cells_bounds(block: CellBlock):
-    xy = _cell_xy(block)
-    xs, ys = [p[0] for p in xy], [p[1] for p in xy]
-    return min(xs), min(ys), max(xs), max(ys), xy[0][0], xy[0][1]
-
-
 def _holed_outline(shape: PolygonWithHoles, segments: int) -> np.ndarray:
     holed_polygon(shape.shell, shape.holes, "PolygonWithHoles")
     return keyhole_ring(shape.shell, shape.holes)
@@ -356,7 +315,7 @@ _KINDS: dict[type, _Kind] = {
         shapely=lambda shape: holed_polygon(shape.shell, shape.holes, "PolygonWithHoles"),
         bound=lambda shape: _holed_count(shape) + 2 * len(shape.holes) - 2,
     ),
-    CellBlock: _Kind("cells", lambda shape, _: cell_corners(shape), _cells_bounds, convex=True),
+    CellBlock: _Kind("cells", lambda shape, _: cell_corners(shape), cell_bounds, convex=True),
     Ellipse: _Kind(
         "ellipse",
         _ellipse_outline,
