@@ -411,3 +411,15 @@ def test_a_16_bit_image_is_refused(tmp_path):
     Image.fromarray(np.array([[0, 65535]], dtype=np.uint16)).save(tmp_path / "m.png")
     with pytest.raises(ScenarioError, match=r"in mode I;16; map_server reads 8-bit images"):
         _map_obstacles(tmp_path)
+
+
+def test_a_holed_polygon_made_in_code_cannot_be_written_inline():
+    from shapemotion.errors import InputError
+    from shapemotion.model import Obstacle
+
+    sc = scenario_from_dict(
+        {"movers": [{"name": "m", "body": BOX, "poses": [[0, 0, 0], [1, 0, 0]]}]}
+    )
+    ring = PolygonWithHoles(((0, 0), (4, 0), (4, 4), (0, 4)), (((1, 1), (2, 1), (2, 2)),))
+    with pytest.raises(InputError, match="no inline form"):
+        scenario_to_toml(sc.replace(obstacles=(Obstacle("r", ring),)))

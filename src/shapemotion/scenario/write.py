@@ -56,6 +56,8 @@ def _floats(value):
 def _shape_dict(shape) -> dict:
     """A shape's ``type`` and keys (:data:`keys.SHAPES`); keys at their default are left out."""
     typ = type_name(shape)
+    if typ not in keys.SHAPES:  # a polygon with holes or map cells, made without a file
+        raise InputError(f"a {typ} shape has no inline form; read it from a world file")
     d: dict = {"type": typ}
     for key in keys.SHAPES[typ]:
         value = getattr(shape, key.name)
