@@ -56,6 +56,8 @@ def _floats(value):
 def _shape_dict(shape) -> dict:
     """A shape's ``type`` and keys (:data:`keys.SHAPES`); keys at their default are left out."""
     typ = type_name(shape)
+    if typ not in keys.SHAPES:  # a polygon with holes or map cells, made without a file
+        raise InputError(f"a {typ} shape has no inline form; read it from a world file")
     d: dict = {"type": typ}
     for key in keys.SHAPES[typ]:
         value = getattr(shape, key.name)
@@ -68,6 +70,20 @@ def _shape_dict(shape) -> dict:
         else:
             d[key.name] = _floats(value)
     return d
+
+
+def _obstacle_dicts(obstacles) -> list[dict]:
+    """Obstacle tables; the obstacles of one world file as that file's table, once."""
+    out, seen = [], set()
+    for o in obstacles:
+        w = o.world
+        if w is None:
+            out.append({"name": o.name, **_shape_dict(o.shape)})
+        elif w not in seen:
+            seen.add(w)
+            file = {} if w.file is None else {"file": w.file}
+            out.append({"name": w.name, "type": w.type, **file, **dict(w.options)})
+    return out
 
 
 def _mover_dict(m) -> dict:
@@ -165,7 +181,7 @@ def scenario_to_dict(scenario: Scenario) -> dict:
         out["description"] = sc.description
     out["movers"] = [_mover_dict(m) for m in sc.movers]
     if sc.obstacles:
-        out["obstacles"] = [{"name": o.name, **_shape_dict(o.shape)} for o in sc.obstacles]
+        out["obstacles"] = _obstacle_dicts(sc.obstacles)
     if sc.props:
         out["props"] = [
             {
