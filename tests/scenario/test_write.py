@@ -64,7 +64,10 @@ def test_degrees_never_off_by_more_than_an_ulp(rad):
     assert back == rad or abs(back - rad) <= 2 * math.ulp(rad)
 
 
-names = st.text(alphabet="abcdefghijklmnopqrstuvwxyzé-_ 0123456789", min_size=1, max_size=12)
+# a name must hold a non-space character (the loader and the schema both refuse "  ")
+names = st.text(
+    alphabet="abcdefghijklmnopqrstuvwxyzé-_ 0123456789", min_size=1, max_size=12
+).filter(str.strip)
 coord = st.floats(-50, 50, allow_nan=False).map(lambda v: round(v, 3))
 positive = st.floats(0.1, 5, allow_nan=False)
 degrees = st.one_of(st.integers(-45, 45), st.floats(-45, 45, allow_nan=False))
