@@ -31,6 +31,7 @@ class _Given:
     weight: np.ndarray | None = None
     scenario: object | None = None  # the input Scenario, if the poses came from one
     mover: object | None = None
+    delimiter: str | None = None  # a CSV's delimiter; None for a scenario file
 
 
 def add_fit_parser(sub) -> None:
@@ -89,7 +90,10 @@ def add_fit_parser(sub) -> None:
     p.add_argument(
         "--parametrize",
         choices=("objectnorm", "chord", "uniform", "given"),
-        help="initial parameters (default objectnorm; given when the CSV has an s column)",
+        help="the starting s of each given pose: objectnorm spaces consecutive poses by "
+        "their object-norm distance (Eq. 5, the RMS displacement of the body's points; the "
+        "default), chord by sqrt(dx² + dy² + dθ²), uniform evenly, given reads the CSV's s "
+        "column (the default when it has one; kept as given, not refined)",
     )
     p.add_argument(
         "--free-ends",
@@ -165,9 +169,11 @@ def _check_counts(args, given: _Given) -> int:
             f"--degree: a Bezier motion with {args.controls} control poses has "
             f"degree {args.controls - 1}, got --degree {args.degree}"
         )
-    degree = 3 if args.degree is None else args.degree
-    if args.kind == "bezier" and args.controls is not None:
-        degree = args.controls - 1
+    if args.kind == "bezier" and args.controls is not None and args.controls < 2:
+        raise UsageError(
+            f"--controls: a Bezier motion needs at least 2 control poses, got {args.controls}"
+        )
+    degree = _default_degree(args, n)
     if degree < 1:
         raise UsageError(f"--degree: must be >= 1, got {degree}")
     if n < degree + 1:
@@ -193,6 +199,16 @@ def _check_counts(args, given: _Given) -> int:
             + ("" if args.controls else f" (one per pose of {given.file}): give --controls")
         )
     return degree
+
+
+def _default_degree(args, n: int) -> int:
+    """The degree the options give; unset, 3, or for a Bezier motion as many as the poses
+    allow (a cubic needs 4 control poses, and 3 poses fit exactly with a quadratic)."""
+    if args.kind == "bezier" and args.controls is not None:
+        return args.controls - 1
+    if args.degree is not None:
+        return args.degree
+    return min(3, n - 1) if args.kind == "bezier" and n >= 2 else 3
 
 
 def _cli_message(message: str, given: _Given) -> str:
@@ -247,22 +263,63 @@ def _read_poses(spec: str) -> _Given:
     return _read_csv(spec)
 
 
-def _read_csv(file: str) -> _Given:
+#: Delimiters a CSV may use throughout, in the order tried; spreadsheets in locales with a
+#: decimal comma save ';'-separated files (docs/fit.md, "The poses file").
+_DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
+
+
+def _csv_text(file: str) -> str:
+    """The file's text: UTF-8, with a leading byte-order mark dropped as the TOML loader does."""
+    path = Path(file)
+    if path.is_dir():
+        raise UsageError(f"{file}: is a directory, not a CSV file")
     try:
-        text = Path(file).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        why = getattr(exc, "strerror", None) or str(exc)
-        raise UsageError(f"{file}: cannot read the poses: {why}") from None
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise UsageError(f"{file}: cannot read the poses: {exc.strerror or exc}") from None
+    raw = raw.removeprefix(b"\xef\xbb\xbf")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line_start = raw.rfind(b"\n", 0, exc.start) + 1
+        row = raw.count(b"\n", 0, exc.start) + 1
+        where = f"row {row}"
+        header = raw.split(b"\n", 1)[0].decode("utf-8", errors="replace")
+        delim = _delimiter(header, file)
+        names = [h.strip() for h in header.split(delim)]
+        col = raw[line_start : exc.start].decode("utf-8", errors="replace").count(delim)
+        if row > 1 and col < len(names):
+            where += f", {names[col]}"
+        raise UsageError(
+            f"{file}: {where}: not UTF-8 (byte 0x{raw[exc.start]:02x}); save the file as UTF-8 CSV"
+        ) from None
+
+
+def _delimiter(header: str, file: str) -> str:
+    """The one delimiter the header uses; a header mixing two is refused."""
+    used = [d for d in _DELIMITERS if d in header]
+    if len(used) > 1:
+        raise UsageError(
+            f"{file}: row 1: the header mixes {' and '.join(_DELIMITERS[d] for d in used)}s; "
+            f"the file must be comma-separated (or semicolon- or tab-separated throughout), "
+            f"got {header.strip()!r}"
+        )
+    return used[0] if used else ","
+
+
+def _read_csv(file: str) -> _Given:
+    text = _csv_text(file)
     lines = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip()]
     if not lines:
         raise UsageError(f"{file}: empty; expected a header row with x,y,theta_deg")
-    header = [h.strip() for h in next(csv.reader([lines[0][1]]))]
+    delim = _delimiter(lines[0][1], file)
+    header = [h.strip() for h in next(csv.reader([lines[0][1]], delimiter=delim))]
     for col in _COLUMNS:
         if col not in header:
             raise UsageError(
                 f"{file}: row {lines[0][0]}: missing column {col!r} (the header "
-                f"must name x,y,theta_deg; optional s, weight), got "
-                f"{','.join(header)!r}"
+                f"must name x,y,theta_deg; optional s, weight; comma-separated, or "
+                f"semicolon- or tab-separated throughout), got {delim.join(header)!r}"
             )
     for col in header:
         if col not in _COLUMNS + _OPTIONAL or header.count(col) > 1:
@@ -274,11 +331,11 @@ def _read_csv(file: str) -> _Given:
         raise LimitError(f"{file}: at most {LIMITS['samples']} poses, got {len(lines) - 1}")
     values = {col: [] for col in header}
     for row, ln in lines[1:]:
-        cells = [c.strip() for c in next(csv.reader([ln]))]
+        cells = [c.strip() for c in next(csv.reader([ln], delimiter=delim))]
         if len(cells) != len(header):
             raise UsageError(
                 f"{file}: row {row}: expected {len(header)} values "
-                f"({','.join(header)}), got {len(cells)}"
+                f"({delim.join(header)}), got {len(cells)}"
             )
         for col, cell in zip(header, cells, strict=True):
             values[col].append(_number(cell, file, row, col))
@@ -290,14 +347,15 @@ def _read_csv(file: str) -> _Given:
     rows = [r for r, _ in lines[1:]]
     s = np.array(values["s"]) if "s" in values else None
     weight = np.array(values["weight"]) if "weight" in values else None
-    return _Given(file, poses, rows, s=s, weight=weight)
+    return _Given(file, poses, rows, s=s, weight=weight, delimiter=delim)
 
 
 def _number(cell: str, file: str, row: int, col: str) -> float:
     try:
         v = float(cell)
     except ValueError:
-        raise UsageError(f"{file}: row {row}, {col}: not a number, got {cell!r}") from None
+        hint = " (write decimals with a point)" if "," in cell else ""
+        raise UsageError(f"{file}: row {row}, {col}: not a number, got {cell!r}{hint}") from None
     limit = LIMITS["abs_angle_deg"] if col == "theta_deg" else LIMITS["abs_value"]
     if not np.isfinite(v) or abs(v) > limit:
         raise UsageError(
@@ -387,11 +445,12 @@ def _outputs(out: Path, res, given: _Given, shape, body, principal, args, parame
         "kind": args.kind,
         "degree": res.degree,
         "controls": res.control.shape[0],
-        "e": res.e,
+        "e": args.e,  # as given; the e used is fit.json's "e"
         "frame": args.frame,
         "fit_weights": bool(args.fit_weights),
         "parametrize": parametrize,
         "free_ends": bool(args.free_ends),
+        "delimiter": given.delimiter,
         "body": args.body or f"{given.file} (its mover's body)",
     }
     d = report.fit_to_dict(
