@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 
+from shapemotion._digits import known
 from shapemotion.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_COLLISION,
@@ -15,7 +16,6 @@ from shapemotion.cli.common import (
     EXIT_OK,
     floats,
     gif_bytes,
-    known,
     one_line,
     overrides_from,
     parse_poses,
@@ -139,13 +139,21 @@ def cmd_check(args) -> int:
                 f"({fmt_number(ox, scale=b.size)}, {fmt_number(oy, scale=b.size)}), "
                 f"major axis at {fmt_number(np.rad2deg(oa), scale=360)}°"
             )
-            poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
-            print(f"    poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}")
+            print(f"    {_poses_text(m)}")
         for o in sc.obstacles:
             print(f"  obstacle {o.name}: {geometry.type_name(o.shape)}")
         for p in sc.props:
             print(f"  prop {p.name}: {geometry.type_name(p.shape)}, mass {p.mass:g}")
     return EXIT_BAD_INPUT if failed else EXIT_OK
+
+
+def _poses_text(m) -> str:
+    """``poses (…); weights …``, or ``keyframes (…)`` for a through motion, which has no
+    weights and whose poses the body passes through (they are no control polygon)."""
+    poses = "; ".join(f"({x:g}, {y:g}, {np.rad2deg(t):g}°)" for x, y, t in m.poses)
+    if m.motion == "through":
+        return f"keyframes {poses}"
+    return f"poses {poses}; weights {', '.join(f'{w:g}' for w in m.weights)}"
 
 
 def _kind_text(m) -> str:
@@ -178,7 +186,7 @@ def cmd_run(args) -> int:
     render_options(args)
     if not (math.isfinite(args.swept_rtol) and args.swept_rtol > 0):
         raise UsageError(f"--swept-rtol: must be a positive number, got {args.swept_rtol:g}")
-    result = run_scenario(sc, overrides_from(args), swept_rtol=args.swept_rtol)
+    result = run_scenario(sc, overrides_from(args, sc), swept_rtol=args.swept_rtol)
     rep = report.run_to_dict(result)
     files = {}
     if out is not None:
@@ -220,7 +228,7 @@ def cmd_render(args) -> int:
     opts = render_options(args)
     check_out_file(args.output, "-o")
     sc = load_scenario(args.scenario)
-    result = run_scenario(sc, overrides_from(args))
+    result = run_scenario(sc, overrides_from(args, sc))
     data = gif_bytes(result, opts) if suffix == "gif" else png_bytes(result, opts)
     atomic_write(args.output, data)
     print(f"wrote {args.output}", file=sys.stderr)
@@ -250,7 +258,8 @@ def cmd_figures(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    """Run every combination of e and weights; rank them in collision-avoidance terms."""
+    """Run every combination of e, weights and frames (each from the options, else the
+    [study] table); rank them in collision-avoidance terms."""
     from shapemotion import study
     from shapemotion._io import check_out_dir
     from shapemotion.scenario import load_scenario

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 
 import numpy as np
 
@@ -69,6 +70,10 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kw):
         kw.setdefault("allow_abbrev", False)  # `--sample 3` must not mean --samples
         super().__init__(*args, **kw)
+        # An argument that starts with '-' and a digit is a value, not an option (no option
+        # is spelt so): `--size -5x500` and `--weights -1,2` then reach their own checks,
+        # which name the rule, instead of argparse's "expected one argument".
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):  # one line, not argparse's usage block
         raise UsageError(f"{self.prog}: {message}")
@@ -121,18 +126,16 @@ def parse_weight_sets(text: str, what: str = "--weights") -> tuple[tuple[float, 
 # -- subcommands ----------------------------------------------------------------------------
 
 
-def known(x: float) -> float:
-    """``x`` to the 15 significant digits a double carries through the recursion, so
-    that -60° does not print as -59.99999999999999."""
-    return float(f"{float(x):.15g}")
-
-
-def overrides_from(args):
+def overrides_from(args, scenario=None):
+    """The run-time overrides the options give; with ``scenario``, ``--weights`` that does
+    not suit one of several movers is refused with a pointer to ``--mover``."""
     from shapemotion.model import Overrides
 
     weights = None
     if getattr(args, "weights", None) is not None:
         weights = floats(args.weights, "--weights")
+        if scenario is not None and args.mover is None:
+            _refuse_weights_for_all(scenario, weights)
     if args.mover is not None and args.e is None and weights is None and args.frame is None:
         raise UsageError(
             "--mover: selects the mover that --e, --weights or --frame change, "
@@ -146,6 +149,24 @@ def overrides_from(args):
         samples=args.samples,
         tolerance=args.tolerance,
     )
+
+
+def _refuse_weights_for_all(scenario, weights) -> None:
+    """``--weights`` without ``--mover`` applies to every mover; say so when one does not fit."""
+    if len(scenario.movers) < 2:
+        return  # the pipeline's own message names the one mover
+    names = ", ".join(m.name for m in scenario.movers)
+    for m in scenario.movers:
+        if m.motion == "through":
+            why = f'mover {m.name!r} has motion "through", which has no weights'
+        elif len(m.poses) != len(weights):
+            why = f"mover {m.name!r} has {len(m.poses)} control poses, got {len(weights)} weights"
+        else:
+            continue
+        raise UsageError(
+            f"--weights: {why}; without --mover the weights apply to every mover: "
+            f"give --mover NAME (movers: {names})"
+        )
 
 
 def refuse_unused_render_options(args) -> None:

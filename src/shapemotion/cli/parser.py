@@ -220,8 +220,9 @@ def _figures(sub) -> None:
 def _compare(sub) -> None:
     p = sub.add_parser(
         "compare",
-        help="compare a grid of e and weights",
-        description=cmd_compare.__doc__,
+        help="compare a grid of e, weights and frames",
+        description=cmd_compare.__doc__.strip()
+        + f" A study runs at most {LIMITS['study_points']} combinations (grid points).",
         epilog="Rows are ranked: collision-free by swept area, then colliding "
         "by max depth, then failed; values within the tolerance (lengths "
         "within the collision tolerance, others within 1e-9 relative) rank "
@@ -276,7 +277,11 @@ def _optimize(sub) -> None:
         action="append",
         metavar="SPEC",
         help='what may change: weights[=LO:HI], e=LO:HI, "poses[1].y=LO:HI" '
-        "(repeatable; default: the [optimize] table)",
+        "(repeatable; default: the [optimize] table). A bare weights holds the first "
+        "weight at 1 (only ratios matter) and varies each other weight in "
+        f"{DEFAULTS['weight_range'][0]:g} to {DEFAULTS['weight_range'][1]:g}, searched "
+        "in log space; e stays inside (0, 1]; poses[i].x and .y are in scene units and "
+        "poses[i].theta in degrees",
     )
     p.add_argument(
         "--objective",

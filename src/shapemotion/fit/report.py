@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 
+from shapemotion._digits import known
 from shapemotion.fit.core import FitResult
 from shapemotion.motion.poses import compose, inverse
 
@@ -13,8 +14,8 @@ __all__ = ["fit_to_dict", "to_json", "to_markdown"]
 
 
 def _num(x) -> float:
-    """A float to the 12 significant digits the fit carries (residuals near 1e-15 stay)."""
-    return float(f"{float(x):.12g}")
+    """A derived float as printed (15 significant digits; residuals near 1e-15 stay)."""
+    return known(x)
 
 
 def _poses(arr, offset) -> list[dict]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from shapemotion._digits import known
 from shapemotion.model import (
     DEFAULTS,
     LIMITS,
@@ -190,9 +191,8 @@ def _check_grid(mover: Mover, es, weights, frames) -> None:
                         if es
                         else "study.frames"
                     )
-                    raise Bad(
-                        field, f"with e = {e!r}, weights = {list(w)}, frame = {f!r}: {problem}"
-                    )
+                    said = f"e = {known(e)!r}, weights = {[known(x) for x in w]}, frame = {f!r}"
+                    raise Bad(field, f"with {said}: {problem}")
 
 
 def optimize_table(value, movers) -> Optimize:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shapemotion._digits import known
 from shapemotion.errors import InputError, LimitError
 from shapemotion.model import FRAMES, LIMITS, Overrides, Scenario
 from shapemotion.motion.casteljau import check_weights
@@ -97,6 +98,11 @@ def _varied_mover(scenario: Scenario, mv: str | None, m_src: str):
 
 
 def _check_weight_sets(ws, w_src: str, mover) -> tuple:
+    if mover.motion == "through":  # as run, optimize and the [study] loader refuse it
+        raise InputError(
+            f'{w_src}: mover {mover.name!r} has motion "through", which has no weights '
+            "(its poses are keyframes); vary e or frames instead"
+        )
     rows = []
     for j, w in enumerate(ws):
         path = f"{w_src}[{j}]"
@@ -221,13 +227,14 @@ def point_keys(scenario: Scenario, point: GridPoint, e_of) -> list[tuple]:
         e = point.e if point.e is not None else e_of()[m.name]
         w = point.weights if point.weights is not None else m.weights
         f = point.frame if point.frame is not None else m.frame
-        keys.append((m.name, float(e), tuple(float(x) for x in w), f))
+        # to 15 digits, as the rows hold them (run.row_from_result): 0.2, not 0.20000000000000004
+        keys.append((m.name, known(e), tuple(known(x) for x in w), f))
     return keys
 
 
 def row_key(row: dict) -> tuple:
     """A row's identity in its study: (mover, e, weights, frame)."""
-    return (row["mover"], float(row["e"]), tuple(float(x) for x in row["weights"]), row["frame"])
+    return (row["mover"], known(row["e"]), tuple(known(x) for x in row["weights"]), row["frame"])
 
 
 class Lazy:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shapemotion import executors
+from shapemotion._digits import known
 from shapemotion.errors import InputError
 from shapemotion.model import Scenario
 from shapemotion.report import json_float
@@ -61,12 +62,18 @@ def _failed_row(key: tuple, message: str) -> dict:
 
 
 def row_from_result(mr) -> dict:
-    """The row of one mover's :class:`~shapemotion.pipeline.MoverResult`."""
+    """The row of one mover's :class:`~shapemotion.pipeline.MoverResult`.
+
+    The row's identity, e and the weights, is kept to 15 significant digits
+    (:func:`shapemotion._digits.known`, as :func:`~shapemotion.study.grid.point_keys` keys
+    it): a body's e of 0.4 / 2 is 0.2, not 0.20000000000000004. The measures are those of
+    ``report.json`` to the last digit.
+    """
     coll, motion = mr.collision, mr.motion
     return {
         "mover": mr.name,
-        "e": json_float(motion.e),
-        "weights": tuple(json_float(w) for w in motion.weights),
+        "e": known(motion.e),
+        "weights": tuple(known(w) for w in motion.weights),
         "frame": motion.frame,
         "collided": bool(coll.collided),
         "first_contact_s": json_float(coll.first_contact_s),
