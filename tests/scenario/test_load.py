@@ -674,6 +674,19 @@ def test_the_prescan_does_not_count_braces_of_other_tables(tmp_path, set_limit):
         load_text(tmp_path, text)
 
 
+@pytest.mark.parametrize(
+    "header", ["[[ obstacles ]]", "[[\tobstacles]]", '[["obstacles"]]', "[[ 'obstacles' ]]"]
+)
+def test_the_prescan_counts_headers_written_with_spaces_or_quotes(tmp_path, set_limit, header):
+    """TOML allows spaces and quotes inside a header's brackets; each form still counts."""
+    set_limit("obstacles", 1)
+    entry = f'{header}\nname = "o%d"\ntype = "circle"\ncenter = [5, %d]\nradius = 1\n'
+    text = MOVER_TOML + "".join(entry % (i, 5 + 3 * i) for i in range(2))
+    assert len(tomllib.loads(text)["obstacles"]) == 2  # the forms are valid TOML
+    with pytest.raises(ScenarioError, match="the file has 2 \\[\\[obstacles\\]\\] tables"):
+        load_text(tmp_path, text)
+
+
 def test_loading_computes_each_body_frame_once(monkeypatch):
     # The mover check, the denominator preflight and every [study] grid point all need
     # the body's principal frame; it is computed once (and cached for the run).
