@@ -40,7 +40,7 @@ def test_shipped_scenario_round_trips(path, tmp_path):
 def test_written_text_is_readable_toml():
     sc = scenario_from_dict(one_mover(e=0.1) | {"description": 'say "hi"\\\n\tbye\x01'})
     text = scenario_to_toml(sc)
-    # tomli-w escapes quotes, backslashes, newlines and control characters (a tab may stay)
+    # quotes, backslashes, newlines and control characters are escaped (a tab may stay)
     assert 'description = "say \\"hi\\"\\\\\\n\tbye\\u0001"' in text
     assert tomllib.loads(text)["movers"][0]["poses"] == [
         [2.0, 4.0, 0.0],
@@ -240,3 +240,47 @@ def test_motion_kind_round_trips_and_is_written_only_when_set(extra):
 def test_bezier_mover_writes_no_kind_keys():
     written = tomllib.loads(scenario_to_toml(scenario_from_dict(one_mover())))["movers"][0]
     assert not {"motion", "degree", "knots"} & set(written)
+
+
+# --------------------------------------------------------------------------- layout
+
+
+def test_poses_are_written_one_inline_array_a_line(tmp_path):
+    """As a person writes them: the 3-pose scenario reads in a screenful, not ~80 lines."""
+    text = scenario_to_toml(load_scenario(SCENARIOS[0].parent / "three-pose-post.toml"))
+    assert (
+        "poses = [\n    [2.0, 4.0, 0.0],\n    [8.0, 15.0, -30.0],\n    [20.0, 10.0, -60.0],\n]\n"
+        in text
+    )
+    assert 'body = { type = "box", size = [4.0, 0.4] }\n' in text
+    assert "weights = [1.0, 1.0, 1.0]\n" in text
+    assert "center = [6.75, 8.3]\n" in text
+    assert len(text.splitlines()) <= 40, text
+
+
+def test_a_polygon_body_and_optimize_vary_are_tables_that_load_back(tmp_path):
+    data = one_mover(body={"type": "polygon", "vertices": [[0, 0], [2, 0], [2, 1], [0, 1]]}) | {
+        "optimize": {
+            "vary": {"weights": [0.5, 2], "poses[1]": {"y": [10, 20], "theta": [-40, -20]}}
+        }
+    }
+    sc = scenario_from_dict(data)
+    text = scenario_to_toml(sc)
+    assert "[movers.body]\n" in text and "    [2.0, 1.0],\n" in text
+    assert "[optimize.vary]\n" in text and '"poses[1]" = { y = [10.0, 20.0], theta = [' in text
+    assert scenario_from_dict(tomllib.loads(text)) == sc
+
+
+@given(st.text(alphabet=st.characters(exclude_categories=("Cs",)), max_size=30))
+def test_any_string_is_written_as_a_toml_string_that_reads_back(text):
+    from shapemotion.scenario.write import _toml_string
+
+    assert tomllib.loads(f"k = {_toml_string(text)}\n")["k"] == text
+
+
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_any_finite_float_is_written_as_its_repr_and_reads_back_exactly(x):
+    from shapemotion.scenario.write import _toml_value
+
+    back = tomllib.loads(f"k = {_toml_value(x)}\n")["k"]
+    assert isinstance(back, float) and back == x and math.copysign(1, back) == math.copysign(1, x)

@@ -1,17 +1,19 @@
 """Writing scenario files: :func:`scenario_to_toml`, which loads back to an equal scenario.
 
-The TOML text is written by ``tomli-w`` (a kept library, not our own serializer);
-it writes every float with ``repr``, so numbers come back exactly. What is ours is
-the mapping from the model to the file's keys (shape defaults left out, angles in
-degrees) and :func:`_degrees`, which picks the degrees that convert back to exactly
-the same radians.
+The mapping from the model to the file's keys is :func:`scenario_to_dict` (shape defaults
+left out, angles in degrees, with :func:`_degrees` picking the degrees that convert back to
+exactly the same radians). The text is written as a person writes a scenario file: a short
+array on one line, each pose (or vertex, or weight set) of a long one on its own line, a
+body as an inline table. tomli-w writes one number a line (80 lines for a 3-pose
+scenario), so the few TOML forms this needs are written here: strings escaped as TOML basic
+strings, floats with ``repr`` (which ``tomllib`` reads back exactly). The tests load every
+written file back to an equal scenario.
 """
 
 from __future__ import annotations
 
 import math
-
-import tomli_w
+import re
 
 from shapemotion.errors import InputError
 from shapemotion.geometry.shapes import type_name
@@ -201,4 +203,102 @@ def scenario_to_toml(scenario: Scenario) -> str:
     >>> scenario_from_dict(tomllib.loads(scenario_to_toml(sc))) == sc
     True
     """
-    return tomli_w.dumps(scenario_to_dict(scenario))
+    return _document(scenario_to_dict(scenario))
+
+
+# -- the TOML text ------------------------------------------------------------------------
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\b": "\\b", "\f": "\\f", "\n": "\\n", "\r": "\\r"}
+_INDENT = "    "
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quotes, backslashes and control characters escaped (a tab may
+    stay as it is; TOML allows it)."""
+    out = []
+    for ch in text:
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
+        elif (ord(ch) < 0x20 and ch != "\t") or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
+
+
+def _is_scalar(value) -> bool:
+    return not isinstance(value, dict | list | tuple)
+
+
+def _toml_value(value) -> str:
+    """One value on one line: a scalar, an array or an inline table."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise InputError(f"cannot write a non-finite number {value}")
+        return repr(value)  # shortest digits that read back to the same double
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, dict):
+        items = ", ".join(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items())
+        return "{ " + items + " }" if items else "{}"
+    return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+
+
+def _array_lines(value) -> list[str]:
+    """An array: on one line when its items are scalars, else one item a line."""
+    if all(_is_scalar(v) for v in value):
+        return [_toml_value(value)]
+    return ["[", *(f"{_INDENT}{_toml_value(v)}," for v in value), "]"]
+
+
+def _is_table_array(value) -> bool:
+    return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
+def _inline(value: dict) -> bool:
+    """A table written inline (TOML 1.0 keeps an inline table on one line): only scalars
+    and arrays of scalars inside."""
+    return all(
+        _is_scalar(v) or (isinstance(v, list) and all(_is_scalar(x) for x in v))
+        for v in value.values()
+    )
+
+
+def _table(lines: list[str], table: dict, path: tuple[str, ...]) -> None:
+    """The keys of one table, then its sub-tables and arrays of tables under headers.
+
+    At the top level every table gets a header (``[playback]``, ``[[movers]]``); below it, a
+    table of scalars is written inline (``body = { type = "box", size = [4.0, 0.4] }``).
+    """
+    later = []  # tables under headers, in the order of the keys (movers before playback)
+    for key, value in table.items():
+        if (isinstance(value, dict) and (not path or not _inline(value))) or _is_table_array(value):
+            later.append((key, value))
+        else:
+            head, *rest = _array_lines(value) if isinstance(value, list) else [_toml_value(value)]
+            lines.append(f"{_toml_key(key)} = {head}")
+            lines.extend(rest)
+    for key, value in later:
+        header = ".".join(_toml_key(k) for k in (*path, key))
+        if isinstance(value, dict):
+            lines += ["", f"[{header}]"]
+            _table(lines, value, (*path, key))
+            continue
+        for entry in value:
+            lines += ["", f"[[{header}]]"]
+            _table(lines, entry, (*path, key))
+
+
+def _document(data: dict) -> str:
+    lines: list[str] = []
+    _table(lines, data, ())
+    return "\n".join(lines).lstrip("\n") + "\n"
