@@ -98,3 +98,18 @@ def test_outputs_in_two_folders_are_one_set(tmp_path):
     with pytest.raises(OutputError):
         write_outputs({tmp_path / "d1" / "a": "a", tmp_path / "d2" / "b": "b"})
     assert _listing(tmp_path / "d1") == []
+
+
+def test_a_none_output_removes_the_old_file_within_the_set(tmp_path):
+    (tmp_path / "best.toml").write_text("old")
+    assert write_outputs({tmp_path / "a.json": "new", tmp_path / "best.toml": None}) == [
+        tmp_path / "a.json"
+    ]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
+    # a set refused before publishing removes nothing
+    (tmp_path / "best.toml").write_text("old")
+    (tmp_path / "b.png").mkdir()  # a directory where an output must go
+    with pytest.raises(OutputError):
+        write_outputs({tmp_path / "best.toml": None, tmp_path / "b.png": b"x"})
+    assert (tmp_path / "best.toml").read_text() == "old"
+    assert write_outputs({tmp_path / "gone.gif": None}) == []  # nothing to remove: no error

@@ -48,6 +48,8 @@ def _stage(folder: Path, items: list[tuple[Path, bytes]], mode: int) -> Path:
     except OSError as exc:
         raise OutputError(f"cannot write {items[0][0]}: {_why(exc)}") from exc
     for target, raw in items:
+        if raw is None:
+            continue  # a file the set removes: nothing to stage
         tmp = staging / target.name
         try:
             with open(tmp, "wb") as fh:
@@ -68,7 +70,12 @@ def _check_target(target: Path) -> None:
 
 
 def write_outputs(outputs: dict) -> list[Path]:
-    """Publish ``{path: bytes | str}`` as one set: all new files, or none.
+    """Publish ``{path: bytes | str | None}`` as one set: all new files, or none.
+
+    A ``None`` value removes that file as part of the set (an old output the new set has no
+    place for, such as the previous run's ``best.toml`` when no candidate is feasible); if
+    the set fails, it is put back like every other old file. The returned paths are those
+    written.
 
     Raises
     ------
@@ -77,7 +84,8 @@ def write_outputs(outputs: dict) -> list[Path]:
         every old file is as it was.
     """
     items = [
-        (Path(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in outputs.items()
+        (Path(p), None if d is None else d.encode("utf-8") if isinstance(d, str) else bytes(d))
+        for p, d in outputs.items()
     ]
     for target, _ in items:
         _check_target(target)
@@ -91,8 +99,8 @@ def write_outputs(outputs: dict) -> list[Path]:
         for folder, group in folders.items():
             stagings.append(_stage(folder, group, mode))
         for staging, group in zip(stagings, folders.values(), strict=True):
-            for target, _ in group:
-                published.append(_publish(staging, target))
+            for target, raw in group:
+                published.append(_publish(staging, target, remove=raw is None))
     except BaseException:
         _undo(published)
         for staging in stagings:
@@ -100,16 +108,19 @@ def write_outputs(outputs: dict) -> list[Path]:
         raise
     for staging in stagings:
         shutil.rmtree(staging, ignore_errors=True)  # holds the old files, now replaced
-    return [t for t, _ in items]
+    return [t for t, raw in items if raw is not None]
 
 
-def _publish(staging: Path, target: Path) -> tuple[Path, Path | None]:
-    """Move the old ``target`` aside into ``staging``, rename the new one into place."""
+def _publish(staging: Path, target: Path, remove: bool = False) -> tuple[Path, Path | None]:
+    """Move the old ``target`` aside into ``staging``, rename the new one into place (with
+    ``remove``, leave none)."""
     old = None
     try:
         if target.exists() or target.is_symlink():
             old = staging / f".old.{target.name}"
             os.replace(target, old)
+        if remove:
+            return target, old
         try:
             os.replace(staging / target.name, target)
         except BaseException:

@@ -191,5 +191,6 @@ def test_ctrl_c_keeps_the_best_so_far_and_writes_outputs(tmp_path, monkeypatch):
     assert res.best.objective == min(h.objective for h in res.history if h.feasible)
     rep = json.loads((tmp_path / "out" / "optimize.json").read_text())
     assert rep["interrupted"] is True and rep["evaluations"] == 8
+    assert rep["stop_reason"] == {"reason": "interrupted", "detail": "stopped by SIGINT"}
     assert (tmp_path / "out" / "best.toml").is_file()
     assert "interrupted" in opt.summary_line(res)

@@ -9,6 +9,7 @@ from the pipeline's result records, never from a report dict.
 from __future__ import annotations
 
 import contextlib
+import signal
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -199,6 +200,8 @@ def _markdown(rep: dict) -> str:
         + (" (**interrupted**)" if rep["interrupted"] else "")
         + ".",
         "",
+        f"Stopped: **{rep['stop_reason']['reason']}** ({rep['stop_reason']['detail']}).",
+        "",
     ]
     if best is None:
         lines += [
@@ -260,9 +263,22 @@ def _markdown(rep: dict) -> str:
     return "\n".join(lines)
 
 
+def _stop_reason(problem: Problem, stopped, converged: str | None) -> dict:
+    """optimize.json's ``stop_reason``: ``reason`` (budget, converged or interrupted) and
+    ``detail``, the criterion or signal in words."""
+    if stopped is not None:
+        name = signal.Signals(stopped).name if stopped in set(signal.Signals) else stopped
+        return {"reason": "interrupted", "detail": f"stopped by {name}"}
+    if converged is not None:
+        return {"reason": "converged", "detail": converged}
+    return {"reason": "budget", "detail": f"all {problem.budget} evaluations were used"}
+
+
 def _run_search(problem: Problem, workers, dask, progress):
-    """(recorder, stop signal or None): the search, stopped by the budget or a signal."""
+    """(recorder, stop signal or None, convergence criterion or None): the search, stopped
+    by the budget, by its own criterion or by a signal."""
     bar = rec = None
+    converged = None
     try:
         with mapper(workers, dask) as m:
             # After the mapper: a fork pool has forked before tqdm starts its thread.
@@ -273,18 +289,18 @@ def _run_search(problem: Problem, workers, dask, progress):
             rec.baseline()
             if rec.left > 0:
                 with contextlib.suppress(BudgetSpent):
-                    search(rec, problem)
+                    converged = search(rec, problem)
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as executors.Terminated
         if rec is None or not rec.history:
             raise
-        return rec, executors.signal_of(exc)
+        return rec, executors.signal_of(exc), None
     finally:
         if bar is not None:
             bar.close()
-    return rec, None
+    return rec, None, converged
 
 
-def _report(scenario, problem, rec, stopped, runs, files) -> dict:
+def _report(scenario, problem, rec, stop: dict, runs, files) -> dict:
     history = tuple(rec.history)
     baseline, best = history[0], rec.best
     base_run, best_run = runs
@@ -304,7 +320,8 @@ def _report(scenario, problem, rec, stopped, runs, files) -> dict:
         "clearance": json_float(problem.clearance),
         "budget": problem.budget,
         "seed": problem.seed,
-        "interrupted": stopped is not None,
+        "interrupted": stop["reason"] == "interrupted",
+        "stop_reason": stop,
         "evaluations": len(history),
         "variables": [
             {
@@ -380,15 +397,16 @@ def optimize(
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise InputError(f"workers: must be >= 1, got {workers!r}")
     with executors.stop_signals() as guard:
-        rec, stopped = _run_search(problem, workers, dask, progress)
+        rec, stopped, converged = _run_search(problem, workers, dask, progress)
         with guard.deferred():
-            result = _finish(scenario, problem, rec, stopped, out, gif)
+            stop = _stop_reason(problem, stopped, converged)
+            result = _finish(scenario, problem, rec, stopped, stop, out, gif)
     if result.signal is None and guard.signum is not None:
         result = replace(result, signal=guard.signum)  # arrived while writing: set complete
     return result
 
 
-def _finish(scenario, problem, rec, stopped, out: Path, gif: bool) -> OptimizeResult:
+def _finish(scenario, problem, rec, stopped, stop, out: Path, gif: bool) -> OptimizeResult:
     """Rerun baseline and best with every measure, and write the output set."""
     from shapemotion._io import write_outputs
     from shapemotion.pipeline import run_scenario
@@ -408,13 +426,17 @@ def _finish(scenario, problem, rec, stopped, out: Path, gif: bool) -> OptimizeRe
         files.insert(0, "best.toml")
     if gif_bytes is not None:
         files.append("best.gif")
-    rep = _report(scenario, problem, rec, stopped, (base_run, best_run), files)
+    rep = _report(scenario, problem, rec, stop, (base_run, best_run), files)
     outputs = {
         out / "optimize.json": to_json(rep),
         out / "optimize.md": _markdown(rep),
         out / "optimize.png": _optimize_png(problem, base_run, best_run, history),
     }
-    if best_sc is not None:
+    # None removes a previous run's file within the same set: with nothing feasible, an old
+    # best.toml (or best.gif) would read as this run's answer
+    if best_sc is None:
+        outputs = {out / "best.toml": None, **outputs, out / "best.gif": None}
+    else:
         outputs = {out / "best.toml": scenario_to_toml(best_sc), **outputs}
     if gif_bytes is not None:
         outputs[out / "best.gif"] = gif_bytes
@@ -473,7 +495,10 @@ def summary_line(result: OptimizeResult) -> str:
     if bounds:
         said = ", ".join(f"{b['name']} = {b['value']:.6g} ({_SIDE[b['bound']]})" for b in bounds)
         body += f"; on a bound (it may limit the result): {said}"
+    stop = rep["stop_reason"]
     note = " [interrupted]" if result.interrupted else ""
+    if stop["reason"] == "converged":
+        note = f" (stopped early: {stop['detail']})"
     files = ", ".join(p.name for p in result.outputs)
     out = result.outputs[0].parent if result.outputs else ""
     return (

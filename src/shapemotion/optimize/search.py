@@ -280,8 +280,14 @@ def _split_budget(budget_left: int, n: int) -> tuple[int, int]:
     return pop, de // pop - 1
 
 
-def search(rec: Recorder, problem: Problem) -> None:
-    """Differential evolution, then Nelder–Mead from the best point; raises BudgetSpent."""
+def search(rec: Recorder, problem: Problem) -> str:
+    """Differential evolution, then Nelder–Mead from the best point; raises BudgetSpent.
+
+    Returns
+    -------
+    str
+        Why the search stopped with budget left: the criterion Nelder–Mead met.
+    """
     from scipy.optimize import differential_evolution, minimize
     from scipy.stats import qmc
 
@@ -308,7 +314,7 @@ def search(rec: Recorder, problem: Problem) -> None:
             rng=rng,
         )
     if rec.left <= 0:
-        return
+        raise BudgetSpent
     start = min(rec.history, key=lambda ev: (ev.penalised, ev.index))
     u0 = problem.to_search(start.x)
     width = np.array([b[1] - b[0] for b in bounds])
@@ -319,7 +325,8 @@ def search(rec: Recorder, problem: Problem) -> None:
         u[i] = u0[i] + step if u0[i] + step <= bounds[i][1] else u0[i] - step
         simplex.append(u)
     scale = max(1.0, abs(start.objective)) if start.objective is not None else 1.0
-    minimize(
+    xatol, fatol = 1e-6 * float(width.max()), 1e-9 * scale
+    res = minimize(
         rec.scalar,
         u0,
         method="Nelder-Mead",
@@ -327,7 +334,19 @@ def search(rec: Recorder, problem: Problem) -> None:
         options={
             "maxfev": 4 * rec.left + n + 1,
             "initial_simplex": np.array(simplex),
-            "xatol": 1e-6 * float(width.max()),
-            "fatol": 1e-9 * scale,
+            "xatol": xatol,
+            "fatol": fatol,
         },
+    )
+    if rec.left <= 0:
+        raise BudgetSpent
+    if res.status == 0:
+        return (
+            f"Nelder–Mead converged: its simplex spans at most {xatol:.3g} in the search "
+            f"space (1e-6 of the widest range) and its values at most {fatol:.3g}"
+        )
+    # maxfev counts repeated candidates, which the recorder answers without evaluating
+    return (
+        "Nelder–Mead stopped at its evaluation limit on candidates already evaluated "
+        "(the search kept returning to points it had seen)"
     )
