@@ -217,3 +217,67 @@ def test_fit_weights_never_leave_a_pole_in_fit_toml(tmp_path, capsys, controls):
         assert d["weights"] == [1.0] * int(controls)
     result = run_scenario(load_scenario(out / "fit.toml"), measures=False)
     assert np.all(np.isfinite(result.movers[0].poses))
+
+
+# -- the minimised objective first; controls far outside the data ---------------------------
+
+
+def test_with_a_weight_column_the_minimised_objective_comes_first(tmp_path, capsys):
+    """The summary leads with Σ ω D² of both fits in the object norm, computed here again
+    from fit.json's per-pose residuals and the CSV's weights."""
+    rng = np.random.default_rng(5)
+    xs = np.linspace(0, 14, 8)
+    w = rng.uniform(0.2, 5, 8)
+    rows = "".join(
+        f"{x!r},{3 * float(np.sin(x / 3))!r},{t!r},{wi!r}\n"
+        for x, t, wi in zip(xs.tolist(), np.linspace(0, 200, 8).tolist(), w.tolist(), strict=True)
+    )
+    f = tmp_path / "w.csv"
+    f.write_text("x,y,theta_deg,weight\n" + rows)
+    out = tmp_path / "o"
+    code, err = _run(
+        ["fit", str(f), "--body", "box:4x0.4", "--out", str(out), "--controls", "5"], capsys
+    )
+    assert code == 0, err
+    d = json.loads((out / "fit.json").read_text())
+    mine = sum(wi * r["object_norm"] ** 2 for wi, r in zip(w, d["residuals"], strict=True))
+    base = sum(
+        wi * r["xytheta_fit_object_norm"] ** 2 for wi, r in zip(w, d["residuals"], strict=True)
+    )
+    wo = d["weighted_objective"]
+    assert wo["this_fit"] == pytest.approx(mine, rel=1e-9)
+    assert wo["xytheta_fit"] == pytest.approx(base, rel=1e-9)
+    assert wo["this_fit"] <= wo["xytheta_fit"]  # the baseline is also a start of this fit
+    assert f"minimised objective sum w D^2 {wo['this_fit']:.4g}" in err.splitlines()[-1]
+    md = (out / "fit.md").read_text()
+    assert md.index("Minimised objective") < md.index("| object norm (this fit)")
+
+
+def test_controls_far_outside_the_data_warn_and_suggest_a_bspline(tmp_path, capsys):
+    """Near-interpolating a noisy row of poses with one Bezier motion swings its control
+    poses far past them; the B-spline fit of the shipped keyframes does not warn."""
+    rng = np.random.default_rng(3)
+    n = 8
+    x, y = np.linspace(0, 7, n), rng.normal(0, 0.3, n)
+    th = np.linspace(45, 150, n) + rng.normal(0, 6, n)
+    f = tmp_path / "noisy.csv"
+    f.write_text(
+        "x,y,theta_deg\n"
+        + "".join(
+            f"{a!r},{b!r},{c!r}\n"
+            for a, b, c in zip(x.tolist(), y.tolist(), th.tolist(), strict=True)
+        )
+    )
+    out = tmp_path / "o"
+    argv = ["fit", str(f), "--body", "box:4x0.4", "--out", str(out), "--kind", "bezier"]
+    code, err = _run([*argv, "--controls", str(n - 1)], capsys)
+    assert code == 0, err
+    d = json.loads((out / "fit.json").read_text())
+    ctrl_deg = [p["theta_deg"] for p in d["control_poses_principal"]]
+    assert max(ctrl_deg) - 150 > 100 or 45 - min(ctrl_deg) > 100  # the case is what it says
+    assert len(d["warnings"]) == 1 and "--kind bspline" in d["warnings"][0]
+    assert "fit: warning: the fitted control poses reach" in err
+    assert "**Warning**: the fitted control poses" in (out / "fit.md").read_text()
+    code, err = _run(["fit", str(PLANK_CSV), "--body", "box:4x0.4", "--out", str(out)], capsys)
+    assert code == 0 and "warning" not in err
+    assert json.loads((out / "fit.json").read_text())["warnings"] == []

@@ -144,13 +144,20 @@ def cmd_fit(args) -> int:
         raise
     except InputError as exc:  # a library message: show it under the file's rows
         raise UsageError(_cli_message(str(exc), given)) from None
-    files = _outputs(out, res, given, shape, body, principal, args, parametrize)
+    files, d = _outputs(out, res, given, shape, body, principal, args, parametrize)
     write_outputs(files)
+    for warning in d["warnings"]:
+        print(f"fit: warning: {warning}", file=sys.stderr)
     for note in res.notes:
         print(f"fit: note: {note}", file=sys.stderr)
+    # the minimised (weighted) objective first: unweighted RMS values can rank the fits the
+    # other way when the CSV has a weight column
+    w = d["weighted_objective"]
     print(
-        f"fit: object-norm RMS {res.rms_norm:.4g} (max {res.max_norm:.4g}); unit-weight "
-        f"x, y, theta fit: RMS {res.baseline.rms_norm:.4g}; wrote "
+        f"fit: minimised objective sum w D^2 {w['this_fit']:.4g} (unit-weight x, y, theta "
+        f"fit: {w['xytheta_fit']:.4g}); object-norm RMS {res.rms_norm:.4g} (max "
+        f"{res.max_norm:.4g}), x, y, theta fit RMS {res.baseline.rms_norm:.4g}"
+        f"{' (unweighted)' if given.weight is not None else ''}; wrote "
         f"{', '.join(str(f) for f in files)}",
         file=sys.stderr,
     )
@@ -454,12 +461,19 @@ def _outputs(out: Path, res, given: _Given, shape, body, principal, args, parame
         "body": args.body or f"{given.file} (its mover's body)",
     }
     d = report.fit_to_dict(
-        res, offset=body.offset, source=given.file, rows=given.rows, settings=settings
+        res,
+        offset=body.offset,
+        source=given.file,
+        rows=given.rows,
+        settings=settings,
+        poses=principal,
+        pose_weights=given.weight,
     )
     png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit")
-    return {
+    files = {
         out / "fit.toml": scenario_to_toml(sc),
         out / "fit.json": report.to_json(d),
         out / "fit.md": report.to_markdown(d),
         out / "fit.png": png,
     }
+    return files, d
