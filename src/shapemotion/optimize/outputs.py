@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from shapemotion import executors
+from shapemotion._digits import known
 from shapemotion._version import __version__
 from shapemotion.errors import InputError
 from shapemotion.model import Scenario
@@ -70,7 +71,7 @@ class OptimizeResult:
 
 def _short(v: float) -> float:
     """A bound as written (theta's radians -> degrees is not exact: 29.999999999999996)."""
-    return float(f"{v:.12g}")
+    return known(v)
 
 
 def _values(problem: Problem, x) -> dict:
