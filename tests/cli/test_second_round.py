@@ -78,6 +78,15 @@ def test_a_bezier_fit_of_three_poses_defaults_to_three_controls(tmp_path, capsys
     assert d["summary"]["object_norm"]["max"] < 1e-6  # 3 controls through 3 poses
 
 
+def test_a_bspline_fit_of_three_poses_defaults_to_degree_two(tmp_path, capsys):
+    three = "x,y,theta_deg\n0,0,0\n5,2,30\n10,0,60\n"
+    assert _fit(tmp_path, three.encode()) == 0, capsys.readouterr().err
+    d = json.loads((tmp_path / "o" / "fit.json").read_text())
+    assert d["kind"] == "bspline" and d["degree"] == 2 and len(d["control_poses"]) == 3
+    assert _fit(tmp_path, three.encode(), "--degree", "3") == 2  # asked for: still refused
+    assert "degree 3 needs at least 4" in _error(capsys)
+
+
 def test_bezier_controls_one_blames_controls_not_degree(tmp_path, capsys):
     assert _fit(tmp_path, POSES.encode(), "--kind", "bezier", "--controls", "1") == 2
     line = _error(capsys)

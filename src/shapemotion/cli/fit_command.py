@@ -68,7 +68,8 @@ def add_fit_parser(sub) -> None:
         type=int,
         default=None,
         metavar="P",
-        help="B-spline degree (default 3); a Bezier motion has degree controls-1",
+        help="B-spline degree (default 3, or poses-1 for fewer than 4 poses); a Bezier "
+        "motion has degree controls-1",
     )
     p.add_argument(
         "--controls",
@@ -209,13 +210,13 @@ def _check_counts(args, given: _Given) -> int:
 
 
 def _default_degree(args, n: int) -> int:
-    """The degree the options give; unset, 3, or for a Bezier motion as many as the poses
-    allow (a cubic needs 4 control poses, and 3 poses fit exactly with a quadratic)."""
+    """The degree the options give; unset, 3, or as many as the poses allow (a cubic needs
+    4 control poses, and 3 poses fit exactly with a quadratic)."""
     if args.kind == "bezier" and args.controls is not None:
         return args.controls - 1
     if args.degree is not None:
         return args.degree
-    return min(3, n - 1) if args.kind == "bezier" and n >= 2 else 3
+    return min(3, n - 1) if n >= 2 else 3
 
 
 def _cli_message(message: str, given: _Given) -> str:
@@ -272,7 +273,7 @@ def _read_poses(spec: str) -> _Given:
 
 #: Delimiters a CSV may use throughout, in the order tried; spreadsheets in locales with a
 #: decimal comma save ';'-separated files (docs/fit.md, "The poses file").
-_DELIMITERS = {",": "comma", ";": "semicolon", "\t": "tab"}
+_DELIMITERS = {",": "commas", ";": "semicolons", "\t": "tabs"}
 
 
 def _csv_text(file: str) -> str:
@@ -307,7 +308,7 @@ def _delimiter(header: str, file: str) -> str:
     used = [d for d in _DELIMITERS if d in header]
     if len(used) > 1:
         raise UsageError(
-            f"{file}: row 1: the header mixes {' and '.join(_DELIMITERS[d] for d in used)}s; "
+            f"{file}: row 1: the header mixes {' and '.join(_DELIMITERS[d] for d in used)}; "
             f"the file must be comma-separated (or semicolon- or tab-separated throughout), "
             f"got {header.strip()!r}"
         )
