@@ -136,7 +136,11 @@ GOOD = "x,y,theta_deg\n0,0,0\n1,0.5,20\n2,1.5,60\n3,1.8,90\n4,2.5,140\n5,3,170\n
             [],
             "row 5, theta_deg: not a number, got 'zz'",
         ),
-        ("x,y,theta_deg\n0,0,0\n1,1,10\n2,1,20\n", [], "3 poses, but degree 3 needs at least 4"),
+        (
+            "x,y,theta_deg\n0,0,0\n1,1,10\n2,1,20\n",
+            ["--degree", "3"],  # unasked, 3 poses get degree 2
+            "3 poses, but degree 3 needs at least 4",
+        ),
         (GOOD, ["--controls", "9"], "--controls: 9 control poses need at least as many"),
         (
             GOOD.replace("2,1.5,60\n", "2,1.5,60\n2,1.5,60\n"),
