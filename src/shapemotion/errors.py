@@ -99,6 +99,11 @@ class DenominatorError(InputError):
         The running weight found there.
     span : int or None
         For B-spline motions, the knot span holding s.
+    s_interval : tuple of float or None
+        The interval of s where a proven bound could not exclude the zero (a piece no
+        finer split resolves); None when the weight was found vanishing at ``s`` itself.
+    mover : str or None
+        The mover whose motion it is, once a caller that knows it has said so.
     """
 
     def __init__(
@@ -109,6 +114,9 @@ class DenominatorError(InputError):
         s: float,
         weight: float,
         span: int | None = None,
+        *,
+        s_interval: tuple[float, float] | None = None,
+        mover: str | None = None,
     ):
         self.component, self.level, self.pair, self.s, self.weight = (
             component,
@@ -118,16 +126,33 @@ class DenominatorError(InputError):
             weight,
         )
         self.span = span
+        self.s_interval = s_interval
+        self.mover = mover
+        super().__init__(component, level, pair, s, weight)
+
+    def __reduce__(self):
+        # every attribute survives a trip to a worker process and back
+        kw = {"s_interval": self.s_interval, "mover": self.mover}
+        args = (self.component, self.level, self.pair, self.s, self.weight, self.span)
+        return (_denominator_error, (args, kw))
+
+    def __str__(self) -> str:
+        pair, level = self.pair, self.level
         where = (
             f"control poses {pair[0]} and {pair[1]}"
             if level == 1
             else f"level-{level - 1} poses {pair[0]} and {pair[1]}"
         )
-        in_span = "" if span is None else f" in knot span {span}"
-        super().__init__(
-            f"weights: the rational denominator of the {component} component vanishes "
-            f"(W = {weight:.3g}) when blending {where} at level {level}{in_span}, "
-            f"s = {s:.6g}; f_y exceeds 1 for large turns and small e, so unequal weights "
+        in_span = "" if self.span is None else f" in knot span {self.span}"
+        at = f"s = {self.s:.6g}"
+        if self.s_interval is not None:
+            lo, hi = self.s_interval
+            at = f"s in [{lo:.9g}, {hi:.9g}] (not excluded down to that width)"
+        mover = "" if self.mover is None else f"mover {self.mover!r}: "
+        return (
+            f"weights: {mover}the rational denominator of the {self.component} component "
+            f"vanishes (W = {self.weight:.3g}) when blending {where} at level {level}{in_span}, "
+            f"{at}; f_y exceeds 1 for large turns and small e, so unequal weights "
             f"can make W cross zero: bring the weights closer together, raise e or split "
             f"the turn"
         )
@@ -136,3 +161,7 @@ class DenominatorError(InputError):
     def message(self) -> str:
         """The message without its leading argument name (for scoped reports)."""
         return str(self).removeprefix("weights: ")
+
+
+def _denominator_error(args, kw) -> DenominatorError:
+    return DenominatorError(*args, **kw)

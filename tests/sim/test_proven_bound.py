@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from shapemotion import model
@@ -39,13 +40,17 @@ def dense_travel(track, a, b, r, n=2000):
     return float(bound.chord_bound(p, r).sum())
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", 25)), deadline=None)
 @given(
     st.sampled_from(["bezier", "bspline", "through"]),
     st.floats(0.0, 1.0),
     st.floats(1e-4, 0.6),
     st.integers(3, 40),
 )
+# A step of one ulp ending at s = 1: the exact motion travels 1.4e-15 there, but the two
+# computed poses differ by 4e-15 (two ulps of x = 10): the bound must cover the rounding
+# of the poses detection compares, not only the exact motion (sim.bound.POSE_RTOL).
+@example("through", 0.9999999999999999, 0.5, 4)
 def test_travel_bound_covers_any_step_of_the_grid_or_across_it(kind, a, width, samples):
     t = proven_track(kind, samples)
     grid = np.linspace(0.0, 1.0, samples)

@@ -482,8 +482,8 @@ def bounded_steps(
                 (i, i + 1),
                 float(mid_all[k]),
                 float(min(at_mid[k], bd.weight_low[k])),
+                s_interval=(float(a[k]), float(b[k])),
             )
-            exc.s_interval = (float(a[k]), float(b[k]))
             raise exc
         mid = 0.5 * (a[bad] + b[bad])
         a, b = np.concatenate([a[bad], mid]), np.concatenate([mid, b[bad]])

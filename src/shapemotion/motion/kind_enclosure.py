@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shapemotion.errors import InputError
+from shapemotion.errors import DenominatorError, InputError
+from shapemotion.motion._engine import W_MIN_REL
 from shapemotion.motion.bspline import bspline, check_knots
 from shapemotion.motion.casteljau import blend_frame, casteljau
 from shapemotion.motion.dispatch import KINDS, motion_poses
@@ -39,7 +40,6 @@ from shapemotion.motion.enclosure import (
     _steps,
     _up,
     blend,
-    bounded_steps,
     interpolants,
     magnitudes,
 )
@@ -47,7 +47,14 @@ from shapemotion.motion.interpolants import check_e
 from shapemotion.motion.poses import relative
 from shapemotion.motion.through import catmull_rom_tangents, segment_controls, through
 
-__all__ = ["MotionEnclosure", "PairPoses", "motion_enclosure", "pair_blend", "speed_bound"]
+__all__ = [
+    "MotionEnclosure",
+    "PairPoses",
+    "motion_enclosure",
+    "pair_blend",
+    "speed_bound",
+    "speed_pieces",
+]
 
 
 @dataclass(frozen=True)
@@ -372,12 +379,136 @@ def motion_enclosure(
     )
 
 
-def speed_bound(enc, a, b, r_max: float, *, min_step: float = 2.0**-30) -> np.ndarray:
+#: A piece is tight when its proven speed is at most this many times the speed at its
+#: midpoint (a lower bound on its supremum): looser pieces are cut (docs/math.md,
+#: "Tight bounds on wide steps").
+TIGHT_RATIO = 1.25
+#: Pieces narrower than this are not cut for tightness (only for a denominator).
+TIGHT_MIN_WIDTH = 2.0**-24
+#: At most this many pieces per step are made for tightness (denominators aside).
+TIGHT_MAX_PIECES = 4096
+
+
+def speed_pieces(
+    enc,
+    a,
+    b,
+    r_max: float,
+    *,
+    ratio: float = TIGHT_RATIO,
+    min_step: float = 2.0**-30,
+    max_pieces: int = TIGHT_MAX_PIECES,
+):
+    """Pieces of the steps ``[a[k], b[k]]``, each with its proven speed bound.
+
+    Each step is cut until every piece's bound ``sup |d'| + r_max·|θ'|`` is finite and
+    within ``ratio`` of the speed at the piece's midpoint (so within ``ratio`` of the
+    piece's supremum), or the piece is narrower than :data:`TIGHT_MIN_WIDTH`, or the step
+    has ``max_pieces`` pieces. The bound of a piece is proven whatever its width, so the
+    largest over a step's pieces is a proven bound of the step (docs/math.md, "Tight
+    bounds on wide steps"). A piece is cut into as many parts as the overshoot asks for:
+    the interval blowup of an enclosure shrinks about linearly with its width, so a piece
+    ``U/u`` times its midpoint speed ``u`` (or whose running weight's enclosure reaches
+    ``w_mid − low`` below the midpoint's weight ``w_mid``) gets that many times more parts.
+
+    Parameters
+    ----------
+    enc : MotionEnclosure or CasteljauEnclosure
+    a, b : array_like, shape (M,)
+        Step ends, ``0 <= a <= b <= 1``.
+    r_max : float
+        Largest distance of a body point from the centroid.
+
+    Returns
+    -------
+    step : ndarray of int, shape (P,)
+        Step of each piece; pieces are sorted by step, then by s.
+    lo, hi : ndarray, shape (P,)
+        Piece ends; a step's pieces cover it exactly.
+    speed : ndarray, shape (P,)
+        Proven speed bound per piece (finite).
+
+    Raises
+    ------
+    DenominatorError
+        Where a running weight cannot be excluded from zero on a piece no wider than
+        ``min_step``, or vanishes (as the motion function judges it) at a piece's midpoint;
+        its ``s_interval`` is the piece.
+
+    Examples
+    --------
+    >>> enc = motion_enclosure("bezier", [[0, 0, 0], [4, 0, 3], [8, 0, 0]], e=0.2)
+    >>> step, lo, hi, sp = speed_pieces(enc, [0.0], [1.0], 1.0)
+    >>> bool(lo[0] == 0.0 and hi[-1] == 1.0 and np.all(hi[:-1] == lo[1:]))
+    True
+    """
+    a, b = _steps(a, b)
+    w_max = float(np.max(enc.weights))
+    done = []
+    step, lo, hi = np.arange(len(a)), a, b
+    count = np.ones(len(a), dtype=np.intp)
+    while step.size:
+        bd = enc.bounds(lo, hi)
+        upper = bd.speed(r_max)
+        mid = 0.5 * (lo + hi)
+        at = enc.bounds(mid, mid, mean_value=False)
+        ref = at.speed(r_max)
+        width = hi - lo
+        finite = np.isfinite(upper)
+        _refuse(enc, ~finite, width, at.weight_low, bd, lo, hi, mid, min_step, w_max)
+        loose = upper > ratio * ref
+        cut = ~finite | (loose & (width > TIGHT_MIN_WIDTH) & (count[step] < max_pieces))
+        done.append((step[~cut], lo[~cut], hi[~cut], upper[~cut]))
+        if not cut.any():
+            break
+        # parts per cut piece: the overshoot of its speed, or of its weight's enclosure
+        with np.errstate(divide="ignore", invalid="ignore"):
+            over = np.where(finite, (upper / ref - 1.0) / (ratio - 1.0), 0.0)
+            w_mid = at.weight_low
+            over_w = np.where(finite, 0.0, 4.0 * (w_mid - bd.weight_low) / w_mid)
+        parts = np.nan_to_num(np.ceil(np.maximum(over, over_w)), nan=2.0, posinf=64.0)
+        parts = np.clip(parts, 2, 64).astype(np.intp)[cut]
+        count += np.bincount(step[cut], weights=parts - 1, minlength=len(a)).astype(np.intp)
+        step, lo, hi = _cut(step[cut], lo[cut], hi[cut], parts)
+    out = [np.concatenate(x) for x in zip(*done, strict=True)]
+    order = np.lexsort((out[1], out[0]))
+    return tuple(v[order] for v in out)
+
+
+def _cut(step, lo, hi, parts):
+    """Cut piece k into ``parts[k]`` equal parts; the ends stay exact."""
+    first = np.concatenate([[0], np.cumsum(parts)[:-1]])
+    j = np.arange(int(parts.sum())) - np.repeat(first, parts)
+    s = np.repeat(step, parts)
+    a, b, n = np.repeat(lo, parts), np.repeat(hi, parts), np.repeat(parts, parts)
+    left = np.where(j == 0, a, a + (b - a) * (j / n))
+    right = np.where(j == n - 1, b, a + (b - a) * ((j + 1) / n))
+    return s, left, np.maximum(right, left)
+
+
+def _refuse(enc, bad, width, w_mid, bd, lo, hi, mid, min_step, w_max) -> None:
+    """Raise DenominatorError for the first unbounded piece that cannot be cut further."""
+    stop = bad & ((width <= min_step) | (w_mid <= W_MIN_REL * w_max))
+    if not stop.any():
+        return
+    k = int(np.argmax(stop))
+    i = int(bd.pair[k])
+    raise DenominatorError(
+        "y",
+        int(bd.level[k]) or 1,
+        (i, i + 1),
+        float(mid[k]),
+        float(min(w_mid[k], bd.weight_low[k])),
+        s_interval=(float(lo[k]), float(hi[k])),
+    )
+
+
+def speed_bound(enc, a, b, r_max: float, *, min_step: float = 2.0**-30, **tight) -> np.ndarray:
     """Proven ``sup |d'| + r_max·|θ'|`` over each step ``[a[k], b[k]]``, shape (M,).
 
-    A step whose denominators the enclosure cannot exclude is split
-    (:func:`~shapemotion.motion.enclosure.bounded_steps`) and gets the largest
-    speed of its pieces.
+    The largest bound over the step's pieces (:func:`speed_pieces`, which cuts a step
+    until the bound of each piece is within ``TIGHT_RATIO`` of its supremum, and where
+    a denominator is not excluded); ``tight`` passes ``ratio`` and ``max_pieces`` on.
 
     Raises
     ------
@@ -392,13 +523,7 @@ def speed_bound(enc, a, b, r_max: float, *, min_step: float = 2.0**-30) -> np.nd
     True
     """
     a, b = _steps(a, b)
-    bd = enc.bounds(a, b)
-    speed = bd.speed(r_max)
-    bad = ~np.isfinite(speed)
-    if bad.any():
-        # rare (a strong weight's neighbourhood): one step at a time, so that any
-        # steps, overlapping or not, get their own pieces
-        for k in np.flatnonzero(bad).tolist():
-            pieces = bounded_steps(enc, a[k : k + 1], b[k : k + 1], min_step=min_step)
-            speed[k] = float(pieces.speed(r_max).max())
-    return speed
+    step, _lo, _hi, speed = speed_pieces(enc, a, b, r_max, min_step=min_step, **tight)
+    out = np.zeros(len(a))
+    np.maximum.at(out, step, speed)
+    return out

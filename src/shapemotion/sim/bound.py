@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shapemotion.errors import InputError
+from shapemotion.errors import DenominatorError, InputError
 from shapemotion.motion.poses import chord_travel
 from shapemotion.sim.checks import track_poses
 from shapemotion.sim.records import Track
@@ -31,6 +31,7 @@ __all__ = [
     "MIN_STEP",
     "PATH_CONVERGED",
     "PATH_SUBSTEPS",
+    "POSE_RTOL",
     "TravelBound",
     "chord_bound",
     "path_bound",
@@ -72,6 +73,30 @@ def chord_bound(poses: np.ndarray, r_max: float) -> np.ndarray:
 # Relative allowance for the few roundings in a travel bound computed from proven
 # speeds (each product and sum within 2^-53 relative; a handful of them).
 _ROUND = 2.0**-48
+
+#: Assumed bound on the rounding of a computed pose, relative to the motion's scale
+#: (largest |x|, |y|, r_max·|θ| of its poses plus its travel): the proven speed bounds
+#: the exact motion, but detection compares computed poses, and two of them differ by
+#: their travel plus their rounding (docs/math.md, "How playback uses the bound"). A
+#: recursion of a few levels rounds by a few units of 2^-53; this has a margin of 2^11.
+POSE_RTOL = 2.0**-42
+
+
+def _pose_scale(poses: np.ndarray, r_max: float) -> float:
+    """Largest |x|, |y| and r_max·|θ| over the poses (N, 3)."""
+    if not len(poses):
+        return 0.0
+    return float(max(np.abs(poses[:, :2]).max(), r_max * np.abs(poses[:, 2]).max()))
+
+
+def _named(track: Track, speed_bound, a, b, r_max: float) -> np.ndarray:
+    """``track.speed_bound(a, b, r_max)``, a DenominatorError naming the track's mover."""
+    try:
+        return np.asarray(speed_bound(a, b, r_max), dtype=np.float64)
+    except DenominatorError as exc:
+        if exc.mover is None:
+            exc.mover = track.name
+        raise
 
 
 def step_travel(track: Track, s, r_max: float | None = None) -> np.ndarray:
@@ -115,10 +140,10 @@ def _grouped_speed(track: Track, grid: np.ndarray, r_max: float) -> np.ndarray:
     n = len(grid) - 1
     size = -(-n // MAX_GROUPS)
     if size == 1:
-        return np.asarray(track.speed_bound(grid[:-1], grid[1:], r_max), dtype=np.float64)
+        return _named(track, track.speed_bound, grid[:-1], grid[1:], r_max)
     first = np.arange(0, n, size)
     last = np.minimum(first + size, n)
-    speed = np.asarray(track.speed_bound(grid[first], grid[last], r_max), dtype=np.float64)
+    speed = _named(track, track.speed_bound, grid[first], grid[last], r_max)
     return np.repeat(speed, last - first)
 
 
@@ -147,9 +172,7 @@ def _tightened(track: Track, grid: np.ndarray, speed: np.ndarray, r_max: float):
         new = np.unique(np.concatenate([grid, cuts.ravel()]))
         keep = np.searchsorted(grid, new[:-1], side="right") - 1  # step of grid holding each
         fresh = loose[keep]
-        pieces = np.asarray(
-            track.speed_bound(new[:-1][fresh], new[1:][fresh], r_max), dtype=np.float64
-        )
+        pieces = _named(track, track.speed_bound, new[:-1][fresh], new[1:][fresh], r_max)
         speed = speed[keep].copy()
         speed[fresh] = pieces
         grid = new
@@ -170,7 +193,7 @@ class TravelBound:
     >>> t = Track("go", (), 1.0, lambda s: np.outer(s, [1.0, 0, 0]), 2, 1e-3,
     ...           speed_bound=lambda a, b, r: np.where(a < 0.5, 1.0, 3.0))
     >>> tb = TravelBound(t, np.array([0.0, 0.5, 1.0]), 1.0)
-    >>> tb(np.array([0.25, 0.0]), np.array([0.75, 1.0])).round(12).tolist()  # 1/4 + 3/4
+    >>> tb(np.array([0.25, 0.0]), np.array([0.75, 1.0])).round(9).tolist()  # 1/4 + 3/4
     [1.0, 2.0]
     """
 
@@ -190,8 +213,12 @@ class TravelBound:
         # |computed − exact| of a partial sum of n >= 0 terms is below n·2^-53 of the
         # total (Higham, Thm 4.8 form); a difference of two such sums, twice that.
         self._cum_err = 4.0 * len(full) * 2.0**-53 * float(self._cum[-1])
-        if len(self.grid) == len(first):
-            self.steps = full * (1.0 + _ROUND)  # what path_bound gives on the grid
+        # the rounding of the two computed poses at a step's ends (POSE_RTOL); every s
+        # is within its grid step's travel of a grid pose
+        scale = _pose_scale(track_poses(track, first), self.r_max) + float(full.max(initial=0))
+        self._pose_err = 2.0 * POSE_RTOL * scale
+        if len(self.grid) == len(first):  # what path_bound gives on the grid
+            self.steps = full * (1.0 + _ROUND) + self._pose_err
         else:  # each first-grid step: the sum over its pieces
             self.steps = self(first[:-1], first[1:])
 
@@ -211,7 +238,7 @@ class TravelBound:
         middle = np.where(
             one, 0.0, self._cum[kb] - self._cum[np.minimum(ka + 1, kb)] + self._cum_err
         )
-        return np.maximum(head + tail + middle, 0.0) * (1.0 + _ROUND)
+        return np.maximum(head + tail + middle, 0.0) * (1.0 + _ROUND) + self._pose_err
 
 
 def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) -> np.ndarray:
@@ -262,8 +289,10 @@ def path_bound(track: Track, a, b, r_max: float | None = None, _depth: int = 0) 
     if m == 0:
         return np.zeros(0)
     if track.speed_bound is not None:
-        speed = np.asarray(track.speed_bound(a, b, r), dtype=np.float64)
-        return (b - a) * speed * (1.0 + _ROUND)
+        speed = _named(track, track.speed_bound, a, b, r)
+        ends = track_poses(track, np.concatenate([a, b]))
+        err = 2.0 * POSE_RTOL * (_pose_scale(ends, r) + float(np.max((b - a) * speed)))
+        return (b - a) * speed * (1.0 + _ROUND) + err
     f = np.linspace(0.0, 1.0, PATH_SUBSTEPS + 1)
     s = a[:, None] + (b - a)[:, None] * f[None, :]
     p = track_poses(track, s.ravel()).reshape(m, PATH_SUBSTEPS + 1, 3)
