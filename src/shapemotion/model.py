@@ -75,6 +75,7 @@ LIMITS = MappingProxyType(
         "study_points": 256,  # grid points (motions) of one study, from a file or the CLI
         "study_values": 64,  # values of one [study] key (e values, weight lists)
         "budget": 1_000_000,  # optimiser evaluations
+        "evaluations": 2_000_000,  # detection queries of one mover (refinement's cap)
         "frames": 5_000,  # GIF frames
         "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
         "pixels": 4_096,  # each side of a rendered image

@@ -12,10 +12,16 @@ import math
 
 import numpy as np
 
+from shapemotion.errors import LimitError
+from shapemotion.model import LIMITS
+
 __all__ = ["MAX_EVALUATIONS", "Probe", "SamplePoints"]
 
-#: Safety against endless refinement (a motion that is not continuous).
-MAX_EVALUATIONS = 2_000_000
+#: Queries of one mover beyond which refinement stops with a LimitError. With proven
+#: bounds within a small factor of the true speed (motion.kind_enclosure.speed_pieces)
+#: refinement needs about (path length)/(tolerance) queries per contact; this is met only
+#: by a tolerance far below what the motion's length resolves.
+MAX_EVALUATIONS = LIMITS["evaluations"]
 
 
 class Probe:
@@ -43,9 +49,9 @@ class Probe:
         """Hits (dict or None) of the mover at each parameter ``s`` with radius ``R``."""
         self.evaluations += len(s)
         if self.evaluations > MAX_EVALUATIONS:
-            raise RuntimeError(
-                f"mover {self.name!r}: collision refinement did not converge "
-                f"after {MAX_EVALUATIONS} evaluations"
+            raise LimitError(
+                f"mover {self.name!r}: detection needs more than {MAX_EVALUATIONS:,} "
+                f"queries at this tolerance; raise [playback] tolerance or --tolerance"
             )
         return self.querier.evaluate(self.index, np.asarray(s), np.asarray(R))
 
