@@ -49,13 +49,16 @@ CASES = [(p.stem, p.name, {}) for p in sorted((ROOT / "scenarios").glob("*.toml"
     ("two-posts--mover-e1", "two-posts.toml", {"mover": "plank", "e": 1.0}),
     ("u-turn-frames--start", "u-turn-frames.toml", {"frame": "start"}),
     ("slalom-keyframes--e1", "slalom-keyframes.toml", {"e": 1.0}),
+    # scenes outside scenarios/ are named by their path from the checkout
+    ("refine-stall", "tests/data/scenes/refine-stall.toml", {}),
 ]
 
 _VERSION = re.compile(r'^  "version": .*$', re.MULTILINE)
 
 
 def _report_text(scenario_file: str, overrides: dict) -> str:
-    sc = sm.load_scenario(f"scenarios/{scenario_file}")
+    path = scenario_file if "/" in scenario_file else f"scenarios/{scenario_file}"
+    sc = sm.load_scenario(path)
     result = sm.run_scenario(sc, sm.Overrides(**overrides))
     return _VERSION.sub('  "version": "*",', report.to_json(report.run_to_dict(result)))
 
