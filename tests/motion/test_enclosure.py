@@ -10,6 +10,7 @@ a bound narrowed on purpose by 1 %, which it must catch.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -28,6 +29,9 @@ from shapemotion.motion.enclosure import (
     parameter,
     step_travel,
 )
+
+#: SHAPEMOTION_MANY_EXAMPLES=N runs the containment properties with N examples (slow)
+MANY = int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", "0"))
 
 DEG = math.pi / 180
 
@@ -93,7 +97,7 @@ def motions(draw):
     return ctrl, e, w, frame, a, min(a + width, 1.0)
 
 
-@settings(max_examples=40)
+@settings(max_examples=MANY or 40)
 @given(motions())
 def test_enclosures_hold_the_true_derivatives(m):
     ctrl, e, w, frame, a, b = m

@@ -8,6 +8,8 @@ check (``violations``) must catch a bound narrowed on purpose by 1 %.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -17,6 +19,9 @@ from shapemotion.errors import DenominatorError, InputError
 from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.enclosure import CasteljauEnclosure
 from shapemotion.motion.kind_enclosure import MotionEnclosure, motion_enclosure, speed_bound
+
+#: SHAPEMOTION_MANY_EXAMPLES=N runs the containment properties with N examples (slow)
+MANY = int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", "0"))
 
 KINDS_FRAMES = [
     (k, f) for k in ("bezier", "bspline", "through") for f in ("start", "world", "pair")
@@ -76,7 +81,7 @@ def motions(draw, kind=None, frame=None):
 
 
 @pytest.mark.parametrize(("kind", "frame"), KINDS_FRAMES)
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=MANY or 12, deadline=None)
 @given(data=st.data())
 def test_every_kind_and_frame_holds_its_true_derivatives(kind, frame, data):
     m, a, b = data.draw(motions(kind, frame))

@@ -18,6 +18,7 @@ import numpy as np
 import shapely
 
 from shapemotion import model
+from shapemotion.geometry import shapely_geometry
 
 #: Segments per quarter circle of a round obstacle's polygon (inscribed: its vertices
 #: lie on the circle, so the polygon is inside by at most r·(1 − cos(π/(4·QUAD)))).
@@ -35,14 +36,8 @@ def obstacle_geometry(shape):
         if r == 0.0:
             return line, 0.0
         return line.buffer(r, quad_segs=QUAD), r * _inset()
-    if isinstance(shape, model.Box):
-        w, h = shape.size
-        c, s = np.cos(np.deg2rad(shape.angle)), np.sin(np.deg2rad(shape.angle))
-        corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) * 0.5
-        xy = corners @ np.array([[c, s], [-s, c]]) + np.asarray(shape.center)
-        return shapely.Polygon(xy), 0.0
-    if isinstance(shape, model.PolygonShape):
-        return shapely.Polygon(shape.vertices), 0.0
+    if isinstance(shape, (model.Box, model.PolygonShape)):
+        return shapely_geometry(shape), 0.0  # an exact polygon
     raise TypeError(f"oracle: no geometry for {type(shape).__name__}")
 
 

@@ -40,7 +40,7 @@ def dense_travel(track, a, b, r, n=2000):
     return float(bound.chord_bound(p, r).sum())
 
 
-@settings(max_examples=int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", 25)), deadline=None)
+@settings(max_examples=int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", "0")) or 25, deadline=None)
 @given(
     st.sampled_from(["bezier", "bspline", "through"]),
     st.floats(0.0, 1.0),

@@ -21,6 +21,7 @@ function.
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -387,6 +388,9 @@ TIGHT_RATIO = 1.25
 TIGHT_MIN_WIDTH = 2.0**-24
 #: At most this many pieces per step are made for tightness (denominators aside).
 TIGHT_MAX_PIECES = 4096
+#: A piece is cut into at most this many parts per round: before the step's fastest
+#: point is found every piece looks loose, and cutting them all finely would waste work.
+MAX_PARTS = 8
 
 
 def speed_pieces(
@@ -402,9 +406,10 @@ def speed_pieces(
     """Pieces of the steps ``[a[k], b[k]]``, each with its proven speed bound.
 
     Each step is cut until every piece's bound ``sup |d'| + r_max·|θ'|`` is finite and
-    within ``ratio`` of the speed at the piece's midpoint (so within ``ratio`` of the
-    piece's supremum), or the piece is narrower than :data:`TIGHT_MIN_WIDTH`, or the step
-    has ``max_pieces`` pieces. The bound of a piece is proven whatever its width, so the
+    within ``ratio`` of the largest speed at the midpoint of any piece of its step (so
+    the step's bound, the largest of its pieces', is within ``ratio`` of the step's
+    supremum), or the piece is narrower than :data:`TIGHT_MIN_WIDTH`, or the step has
+    ``max_pieces`` pieces. The bound of a piece is proven whatever its width, so the
     largest over a step's pieces is a proven bound of the step (docs/math.md, "Tight
     bounds on wide steps"). A piece is cut into as many parts as the overshoot asks for:
     the interval blowup of an enclosure shrinks about linearly with its width, so a piece
@@ -445,8 +450,9 @@ def speed_pieces(
     a, b = _steps(a, b)
     w_max = float(np.max(enc.weights))
     done = []
-    step, lo, hi = np.arange(len(a)), a, b
-    count = np.ones(len(a), dtype=np.intp)
+    step, lo, hi = _known_cuts(enc, a, b)
+    count = np.bincount(step, minlength=len(a)).astype(np.intp)
+    step_ref = np.zeros(len(a))
     while step.size:
         bd = enc.bounds(lo, hi)
         upper = bd.speed(r_max)
@@ -456,6 +462,11 @@ def speed_pieces(
         width = hi - lo
         finite = np.isfinite(upper)
         _refuse(enc, ~finite, width, at.weight_low, bd, lo, hi, mid, min_step, w_max)
+        # the step's bound is the largest of its pieces', so a piece only needs to be
+        # tight against the fastest speed seen anywhere on its step (a lower bound on
+        # the step's supremum), not against its own
+        np.maximum.at(step_ref, step, np.where(np.isfinite(ref), ref, 0.0))
+        ref = step_ref[step]
         loose = upper > ratio * ref
         cut = ~finite | (loose & (width > TIGHT_MIN_WIDTH) & (count[step] < max_pieces))
         done.append((step[~cut], lo[~cut], hi[~cut], upper[~cut]))
@@ -467,12 +478,50 @@ def speed_pieces(
             w_mid = at.weight_low
             over_w = np.where(finite, 0.0, 4.0 * (w_mid - bd.weight_low) / w_mid)
         parts = np.nan_to_num(np.ceil(np.maximum(over, over_w)), nan=2.0, posinf=64.0)
-        parts = np.clip(parts, 2, 64).astype(np.intp)[cut]
+        parts = np.clip(parts, 2, MAX_PARTS).astype(np.intp)[cut]
         count += np.bincount(step[cut], weights=parts - 1, minlength=len(a)).astype(np.intp)
         step, lo, hi = _cut(step[cut], lo[cut], hi[cut], parts)
     out = [np.concatenate(x) for x in zip(*done, strict=True)]
     order = np.lexsort((out[1], out[0]))
-    return tuple(v[order] for v in out)
+    out = tuple(v[order] for v in out)
+    _remember_cuts(enc, out[1])
+    return out
+
+
+#: Cut points remembered per enclosure (beyond this many, no more are added).
+MAX_KNOWN_CUTS = 200_000
+
+
+def _known_cuts(enc, a, b):
+    """The steps cut at the points where earlier calls on ``enc`` cut (pieces as _cut's).
+
+    Detection asks for the speed of a step and then of its parts; starting the parts
+    from the cuts the step needed saves finding them again. Any cuts give proven
+    bounds: this only changes the work.
+    """
+    cuts = getattr(enc, "_speed_cuts", None)
+    if cuts is None or not cuts.size:
+        return np.arange(len(a)), a, b
+    i0 = np.searchsorted(cuts, a, side="right")
+    i1 = np.searchsorted(cuts, b, side="left")
+    inner = np.maximum(i1 - i0, 0)
+    step = np.repeat(np.arange(len(a)), inner + 1)
+    first = np.concatenate([[0], np.cumsum(inner + 1)[:-1]])
+    j = np.arange(len(step)) - np.repeat(first, inner + 1)  # 0 .. inner per step
+    idx = np.repeat(i0, inner + 1) + j  # cut index of each piece's right end (if inner)
+    last = j == np.repeat(inner, inner + 1)
+    hi = np.where(last, np.repeat(b, inner + 1), cuts[np.minimum(idx, len(cuts) - 1)])
+    lo = np.where(j == 0, np.repeat(a, inner + 1), cuts[np.maximum(idx - 1, 0)])
+    return step, lo, np.maximum(hi, lo)
+
+
+def _remember_cuts(enc, lo: np.ndarray) -> None:
+    cuts = getattr(enc, "_speed_cuts", None)
+    cuts = np.zeros(0) if cuts is None else cuts
+    if cuts.size < MAX_KNOWN_CUTS:
+        # an enclosure that takes no attributes just has no memory
+        with contextlib.suppress(AttributeError):
+            enc._speed_cuts = np.union1d(cuts, lo)
 
 
 def _cut(step, lo, hi, parts):
