@@ -156,14 +156,15 @@ TIGHTEN_PIECES = 4
 TIGHTEN_ROUNDS = 2
 
 
-def _tightened(track: Track, grid: np.ndarray, speed: np.ndarray, r_max: float):
+def _tightened(track: Track, grid: np.ndarray, speed: np.ndarray, r_max: float, poses):
     """``(grid, speed)`` with loose steps split (see :data:`TIGHTEN_RATIO`).
 
-    Splitting keeps the bound proven: every piece is bounded by its own supremum.
+    ``poses`` are the track's poses on ``grid``. Splitting keeps the bound proven:
+    every piece is bounded by its own supremum.
     """
-    for _ in range(TIGHTEN_ROUNDS):
+    for round_ in range(TIGHTEN_ROUNDS):
         full = np.diff(grid) * speed
-        chord = chord_travel(track_poses(track, grid), r_max)
+        chord = chord_travel(poses if round_ == 0 else track_poses(track, grid), r_max)
         loose = (full > TIGHTEN_RATIO * chord) & (full > 1e-12 * float(full.sum()))
         if not loose.any():
             break
@@ -205,8 +206,9 @@ class TravelBound:
             self.steps = path_bound(track, self.grid[:-1], self.grid[1:], self.r_max)
             return
         first = self.grid
+        first_poses = track_poses(track, first)
         self.grid, self.speed = _tightened(
-            track, first, _grouped_speed(track, first, self.r_max), self.r_max
+            track, first, _grouped_speed(track, first, self.r_max), self.r_max, first_poses
         )
         full = np.diff(self.grid) * self.speed
         self._cum = np.concatenate([[0.0], np.cumsum(full)])
@@ -215,7 +217,7 @@ class TravelBound:
         self._cum_err = 4.0 * len(full) * 2.0**-53 * float(self._cum[-1])
         # the rounding of the two computed poses at a step's ends (POSE_RTOL); every s
         # is within its grid step's travel of a grid pose
-        scale = _pose_scale(track_poses(track, first), self.r_max) + float(full.max(initial=0))
+        scale = _pose_scale(first_poses, self.r_max) + float(full.max(initial=0))
         self._pose_err = 2.0 * POSE_RTOL * scale
         if len(self.grid) == len(first):  # what path_bound gives on the grid
             self.steps = full * (1.0 + _ROUND) + self._pose_err
