@@ -1,6 +1,12 @@
 """Tightness and cost of the proven motion bound on the shipped scenarios (issue 16).
 
-Run: python benchmarks/bounds.py
+Run: python benchmarks/bounds.py [--random-only]
+
+Also (``random_motions``): 60 seeded random motions with few samples (3–5 samples,
+Bézier of degree 2–6, B-spline of degree 5, e in [0.02, 0.1], frames start/world/pair,
+weights within ×25): the proven speed of each first-grid step (``speed_bound``, tight
+pieces) against its true supremum, sampled on 4,000 points of the step's exact
+derivative; prints median, p90 and max of proven / true.
 
 For every mover of every scenarios/*.toml (principal control poses, e, weights,
 frame and samples from ``pipeline.prepare_mover``), over each default step (the
@@ -114,5 +120,56 @@ def main():
     print("target: max <= 1.5 (the sim row is what detection and clearance use)")
 
 
+def _random_motion(rng, k: int):
+    kind = ("bezier", "bspline")[k % 2]
+    n = int(rng.integers(3, 8)) if kind == "bezier" else int(rng.integers(6, 9))
+    ctrl = np.column_stack(
+        [np.cumsum(rng.normal(0, 3, (n, 2)), axis=0), np.cumsum(rng.uniform(-2.2, 2.2, n))]
+    )
+    w = np.exp(rng.uniform(0.0, np.log(25.0), n))
+    kw = {"e": float(rng.uniform(0.02, 0.1)), "weights": w / w.min()}
+    kw["frame"] = str(rng.choice(["start", "world", "pair"]))
+    if kind == "bspline":
+        kw["degree"] = 5
+    return kind, ctrl, kw, int(rng.integers(3, 6))
+
+
+def random_motions(count: int = 60, r_max: float = 1.0) -> None:
+    from shapemotion.errors import InputError
+    from shapemotion.motion.dispatch import motion_poses
+    from shapemotion.motion.kind_enclosure import motion_enclosure
+
+    rng = np.random.default_rng(2026)
+    ratios, times, refused = [], [], 0
+    for k in range(count):
+        kind, ctrl, kw, samples = _random_motion(rng, k)
+        try:
+            motion_poses(kind, ctrl, np.linspace(0, 1, 2001), **kw)
+            enc = motion_enclosure(kind, ctrl, **kw)
+            s = np.linspace(0.0, 1.0, samples)
+            t0 = time.perf_counter()
+            proven = speed_bound(enc, s[:-1], s[1:], r_max)
+            times.append(time.perf_counter() - t0)
+        except InputError:  # a vanishing denominator: no motion to bound
+            refused += 1
+            continue
+        for a, b, p in zip(s[:-1], s[1:], proven, strict=True):
+            q = np.linspace(a, b, 4000)
+            d = motion_poses(kind, ctrl, q, order=1, **kw)[1]
+            true = float(np.max(np.hypot(d[:, 0], d[:, 1]) + r_max * np.abs(d[:, 2])))
+            assert p >= true * (1 - 1e-9), (k, p, true)
+            ratios.append(p / true)
+    r = np.asarray(ratios)
+    print(
+        f"random motions: {count - refused} motions ({refused} refused), {len(r)} first-grid "
+        f"steps: proven/true median {np.median(r):.3f}, p90 {np.percentile(r, 90):.3f}, "
+        f"max {r.max():.3f}; speed_bound per motion median {statistics.median(times):.2f} s"
+    )
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--random-only" not in sys.argv:
+        main()
+    random_motions()
