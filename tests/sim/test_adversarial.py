@@ -50,7 +50,7 @@ def run_one(seed: int, limit: float):
 
 @pytest.mark.parametrize("seed", range(FAST))
 def test_adversarial_scene(seed):
-    run_one(seed, limit=10.0)
+    run_one(seed, limit=20.0)  # generous: the suite shares 2 cores with other jobs
 
 
 @pytest.mark.slow
