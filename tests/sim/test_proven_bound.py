@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import pickle
 
 import numpy as np
 import pytest
@@ -135,6 +136,11 @@ def test_a_denominator_the_bound_cannot_exclude_names_its_interval():
         pb.detect_contacts([t], [model.Obstacle("o", model.Circle((0.0, 5.0), 0.5))])
     lo, hi = info.value.s_interval
     assert lo <= info.value.s <= hi
+    # one line naming the mover and the interval, and all of it survives a pickle
+    text = str(info.value)
+    assert "mover 'sq'" in text and f"s in [{lo:.9g}, {hi:.9g}]" in text and "\n" not in text
+    again = pickle.loads(pickle.dumps(info.value))
+    assert str(again) == text and again.s_interval == (lo, hi)
 
 
 def test_step_travel_is_the_proven_bound_on_any_grid():
