@@ -48,11 +48,15 @@ def violations(bd, m, points=101):
             continue
         s = np.linspace(bd.a[k], bd.b[k], points)
         got = true_derivatives(m, s)
+        # the engine's own rounding: a few ulps of the values it combines, amplified by
+        # the weight ratio (two control poses at x = 3, weights 0.018 and 7.4, degree 1:
+        # the float forward mode gives |x''| ~ 1e-9 where the exact motion has 0)
+        w = np.asarray(m[2].get("weights", [1.0]), dtype=np.float64)
+        slack = 1e-9 * float(w.max() / w.min())
         for name, g, bound in zip(
             ("d1", "t1", "d2", "t2"), got, (bd.d1[k], bd.t1[k], bd.d2[k], bd.t2[k]), strict=True
         ):
-            # the engine's own rounding: a few ulps of the values it combines
-            if np.any(g > bound * (1 + 1e-9) + 1e-9):
+            if np.any(g > bound * (1 + 1e-9) + slack):
                 bad.append((name, k))
     return bad
 
