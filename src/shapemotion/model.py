@@ -105,6 +105,7 @@ LIMITS = MappingProxyType(
         "study_values": 64,  # values of one [study] key (e values, weight lists)
         "trial_rows": 10_000_000,  # scenes x settings of one [family]: rows stream to disk
         "budget": 1_000_000,  # optimiser evaluations
+        "evaluations": 2_000_000,  # detection queries of one mover (refinement's cap)
         "frames": 5_000,  # GIF frames
         "fps": 50,  # GIF frames per second (GIF delays are whole centiseconds)
         "pixels": 4_096,  # each side of a rendered image

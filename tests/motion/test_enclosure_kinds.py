@@ -8,6 +8,8 @@ check (``violations``) must catch a bound narrowed on purpose by 1 %.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -17,6 +19,9 @@ from shapemotion.errors import DenominatorError, InputError
 from shapemotion.motion.dispatch import motion_poses
 from shapemotion.motion.enclosure import CasteljauEnclosure
 from shapemotion.motion.kind_enclosure import MotionEnclosure, motion_enclosure, speed_bound
+
+#: SHAPEMOTION_MANY_EXAMPLES=N runs the containment properties with N examples (slow)
+MANY = int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", "0"))
 
 KINDS_FRAMES = [
     (k, f) for k in ("bezier", "bspline", "through") for f in ("start", "world", "pair")
@@ -43,11 +48,15 @@ def violations(bd, m, points=101):
             continue
         s = np.linspace(bd.a[k], bd.b[k], points)
         got = true_derivatives(m, s)
+        # the engine's own rounding: a few ulps of the values it combines, amplified by
+        # the weight ratio (two control poses at x = 3, weights 0.018 and 7.4, degree 1:
+        # the float forward mode gives |x''| ~ 1e-9 where the exact motion has 0)
+        w = np.asarray(m[2].get("weights", [1.0]), dtype=np.float64)
+        slack = 1e-9 * float(w.max() / w.min())
         for name, g, bound in zip(
             ("d1", "t1", "d2", "t2"), got, (bd.d1[k], bd.t1[k], bd.d2[k], bd.t2[k]), strict=True
         ):
-            # the engine's own rounding: a few ulps of the values it combines
-            if np.any(g > bound * (1 + 1e-9) + 1e-9):
+            if np.any(g > bound * (1 + 1e-9) + slack):
                 bad.append((name, k))
     return bad
 
@@ -76,7 +85,7 @@ def motions(draw, kind=None, frame=None):
 
 
 @pytest.mark.parametrize(("kind", "frame"), KINDS_FRAMES)
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=MANY or 12, deadline=None)
 @given(data=st.data())
 def test_every_kind_and_frame_holds_its_true_derivatives(kind, frame, data):
     m, a, b = data.draw(motions(kind, frame))

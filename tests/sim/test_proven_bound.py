@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+import os
+import pickle
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from shapemotion import model
@@ -39,13 +41,17 @@ def dense_travel(track, a, b, r, n=2000):
     return float(bound.chord_bound(p, r).sum())
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=int(os.environ.get("SHAPEMOTION_MANY_EXAMPLES", "0")) or 25, deadline=None)
 @given(
     st.sampled_from(["bezier", "bspline", "through"]),
     st.floats(0.0, 1.0),
     st.floats(1e-4, 0.6),
     st.integers(3, 40),
 )
+# A step of one ulp ending at s = 1: the exact motion travels 1.4e-15 there, but the two
+# computed poses differ by 4e-15 (two ulps of x = 10): the bound must cover the rounding
+# of the poses detection compares, not only the exact motion (sim.bound.POSE_RTOL).
+@example("through", 0.9999999999999999, 0.5, 4)
 def test_travel_bound_covers_any_step_of_the_grid_or_across_it(kind, a, width, samples):
     t = proven_track(kind, samples)
     grid = np.linspace(0.0, 1.0, samples)
@@ -130,6 +136,11 @@ def test_a_denominator_the_bound_cannot_exclude_names_its_interval():
         pb.detect_contacts([t], [model.Obstacle("o", model.Circle((0.0, 5.0), 0.5))])
     lo, hi = info.value.s_interval
     assert lo <= info.value.s <= hi
+    # one line naming the mover and the interval, and all of it survives a pickle
+    text = str(info.value)
+    assert "mover 'sq'" in text and f"s in [{lo:.9g}, {hi:.9g}]" in text and "\n" not in text
+    again = pickle.loads(pickle.dumps(info.value))
+    assert str(again) == text and again.s_interval == (lo, hi)
 
 
 def test_step_travel_is_the_proven_bound_on_any_grid():
