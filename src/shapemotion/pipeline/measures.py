@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemotion._bounded_min import bounded_minimum
 from shapemotion.motion.poses import compose, inverse
 from shapemotion.pipeline.records import PEAK_RTOL, MotionSpec, Peaks, PreparedMover
 
@@ -22,17 +23,10 @@ def _peak(
     constant angular speed peaks at s = 0, not where rounding happens to put it).
     ``values`` are ``f(s)`` when the caller has them already.
     """
-    from scipy.optimize import minimize_scalar
-
     g = f(s) if values is None else values
     k = int(np.argmax(g >= g.max() - rtol * abs(g.max())))
     lo, hi = float(s[max(k - 1, 0)]), float(s[min(k + 1, s.size - 1)])
-    found = minimize_scalar(
-        lambda x: -f(np.atleast_1d(x))[0],
-        bounds=(lo, hi),
-        method="bounded",
-        options={"xatol": xatol},
-    )
+    found = bounded_minimum(lambda x: -f(np.atleast_1d(x))[0], lo, hi, xatol=xatol)
     if -found.fun > g[k] + rtol * abs(g[k]):
         return float(-found.fun), float(found.x)
     return float(g[k]), float(s[k])

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
+from shapemotion._bounded_min import bounded_minimum
 from shapemotion.sim.bound import MIN_STEP, subdivide
 from shapemotion.sim.refine import MoverSearch
 
@@ -166,4 +166,4 @@ def _polish(f, a: float, b: float) -> None:
     """
     if b - a <= GOLDEN_TOL:
         return
-    minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": 0.5 * GOLDEN_TOL})
+    bounded_minimum(f, a, b, xatol=0.5 * GOLDEN_TOL)
