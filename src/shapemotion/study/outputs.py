@@ -257,7 +257,12 @@ def _compare_png(scenario: Scenario, result: StudyResult) -> bytes:
     ]
     traces = [
         render.MotionTrace(
-            p["mover"], float(p["e"]), label(p["weights"]), bool(p["collided"]), p["xy"]
+            p["mover"],
+            float(p["e"]),
+            label(p["weights"]),
+            bool(p["collided"]),
+            p["xy"],
+            frame=str(p["frame"]),
         )
         for p in result.paths
     ]

@@ -86,6 +86,7 @@ def _path(row: dict, xy) -> dict:
         "mover": row["mover"],
         "e": row["e"],
         "weights": row["weights"],
+        "frame": row["frame"],
         "collided": row["collided"],
         "xy": np.asarray(xy, dtype=np.float64),
     }
