@@ -77,3 +77,60 @@ def test_best_feasible_so_far_is_a_running_minimum(runs):
     x, y = step.get_data()
     # feasible: 75 at 2 and 72.5 at 3 (evaluations 0 and 1 are infeasible)
     assert list(x) == [2, 3, 4] and list(y) == [75.0, 72.5, 72.5]
+
+
+def _greyish(px: np.ndarray) -> np.ndarray:
+    """Pixels that read as an obstacle: a mid grey, neither white nor a hue."""
+    px = px.astype(int)
+    return (px.max(axis=-1) - px.min(axis=-1) < 40) & (px.max(axis=-1) < 215)
+
+
+def test_overlap_of_the_swept_regions_never_looks_like_an_obstacle(runs):
+    """Sample the PNG at points inside both swept regions and outside every obstacle:
+    they must not be grey (shaded regions used to blend to the obstacles' grey)."""
+    import shapely
+
+    base, best = runs
+    fig = optimize_plot.build_figure(
+        baseline=base,
+        best=best,
+        mover="plank",
+        history=series(),
+        objective="swept_area",
+        clearance=0.1,
+    )
+    fig.canvas.draw()
+    rgba = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+    ax = fig.axes[0]
+    both = base.movers[0].swept.geometry.intersection(best.movers[0].swept.geometry)
+    both = both.difference(shapely.Point(6.75, 8.3).buffer(0.6))  # away from the post
+    assert both.area > 1.0
+    rng = np.random.default_rng(3)
+    x0, y0, x1, y1 = both.bounds
+    pts = rng.uniform((x0, y0), (x1, y1), size=(4000, 2))
+    pts = pts[shapely.contains_xy(both.buffer(-0.05), pts[:, 0], pts[:, 1])][:400]
+    assert len(pts) >= 100
+    pix = ax.transData.transform(pts)
+    h = rgba.shape[0]
+    sampled = rgba[(h - pix[:, 1]).astype(int), pix[:, 0].astype(int)]
+    assert _greyish(sampled).mean() < 0.05
+    # and the check does see grey: the post itself is sampled grey
+    post = ax.transData.transform([[6.75, 8.3]])[0]
+    assert _greyish(rgba[int(h - post[1]), int(post[0])][None])[0]
+
+
+def test_swept_regions_are_told_apart_by_outline_and_hatch(runs):
+    base, best = runs
+    fig = optimize_plot.build_figure(
+        baseline=base,
+        best=best,
+        mover="plank",
+        history=series(),
+        objective="swept_area",
+        clearance=0.1,
+    )
+    swept = [p for p in fig.axes[0].patches if "swept region" in p.get_label()]
+    assert len(swept) == 2
+    hatches = {p.get_hatch() for p in swept}
+    assert len(hatches) == 2 and None not in hatches
+    assert all(p.get_facecolor()[3] == 0.0 for p in swept)  # no fill to blend

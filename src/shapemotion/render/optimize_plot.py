@@ -137,13 +137,16 @@ def _named_mover(run, name):
 
 def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
     if mr.swept is not None:
+        # outline and hatch, no fill: two translucent fills blend to the obstacles' grey
+        # where they overlap; crossed hatching in two hues never reads as an obstacle
         _draw_geom(
             ax,
             mr.swept.geometry,
-            facecolor=colour,
+            facecolor="none",
             edgecolor=colour,
-            alpha=0.22,
-            lw=0.6,
+            hatch="////" if dashed else "\\\\",
+            lw=1.0,
+            ls="--" if dashed else "-",
             zorder=1,
             label=f"{label} swept region (area {mr.swept.area:.4g})",
         )
@@ -189,7 +192,7 @@ def _panel_motions(ax, baseline, best, mover: str) -> None:
     ax.margins(0.04)
     ax.autoscale_view()
     F.style_axes(ax)
-    title = f"(a) {sc.name}: mover {mover!r}, swept regions shaded"
+    title = f"(a) {sc.name}: mover {mover!r}, swept regions hatched"
     if best is None:
         title += " (no feasible candidate)"
     F.title(ax, title, width_frac=0.5)
