@@ -134,3 +134,20 @@ def test_swept_regions_are_told_apart_by_outline_and_hatch(runs):
     hatches = {p.get_hatch() for p in swept}
     assert len(hatches) == 2 and None not in hatches
     assert all(p.get_facecolor()[3] == 0.0 for p in swept)  # no fill to blend
+
+
+def test_keyframe_mover_legend_says_keyframes():
+    from render.test_png import _keyframe_run
+
+    run = _keyframe_run()
+    fig = optimize_plot.build_figure(
+        baseline=run,
+        best=None,
+        mover="bar",
+        history=series(),
+        objective="swept_area",
+        clearance=0.1,
+    )
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert "baseline keyframes" in labels
+    assert not any("control" in t for t in labels)

@@ -141,3 +141,40 @@ def test_thin_wall_contact_marker_is_drawn_on_the_wall():
     xy = np.asarray(art.get_offsets() if hasattr(art, "get_offsets") else art.get_xydata())
     assert xy.shape[0] >= 1
     assert np.all((xy[:, 0] >= 5.945 - 1e-9) & (xy[:, 0] <= 5.955 + 1e-9))
+
+
+# ---------------------------------------------------------------- a keyframe motion's words
+
+
+def _keyframe_run():
+    from shapemotion.model import Box, Mover, Scenario
+    from shapemotion.pipeline import run_scenario
+
+    m = Mover(
+        "bar",
+        Box((2.0, 0.2)),
+        ((0.0, 0.0, 0.0), (3.0, 1.0, 0.5), (6.0, 0.0, 1.0)),
+        (1.0, 1.0, 1.0),
+        e=0.2,
+        motion="through",
+    )
+    return run_scenario(Scenario(name="keys", movers=(m,)))
+
+
+def test_keyframe_motion_is_not_called_a_control_polygon_nor_given_weights():
+    from shapemotion.render import png
+
+    fig = png.build_figure(_keyframe_run())
+    texts = [t.get_text() for lg in fig.legends for t in lg.get_texts()]
+    texts.append(fig.axes[0].get_title().replace("\n", " "))
+    joined = " | ".join(texts)
+    assert "keyframes" in joined
+    assert "control polygon" not in joined and "weights" not in joined
+
+
+def test_gif_legend_names_keyframes_for_a_keyframe_motion():
+    from shapemotion.render import gif_legend
+    from shapemotion.render.scene import Scene
+
+    labels = [it.label for it in gif_legend.items(Scene(_keyframe_run()))]
+    assert "keyframes" in labels and "control poses" not in labels

@@ -28,7 +28,9 @@ def items(scene) -> list[Item]:
         out.append(Item("fill", IDX[MOVER_KEYS[i % len(MOVER_KEYS)]], m.name))
     n = len(scene.movers)
     out.append(Item("fill", IDX[TRAIL_KEYS[0]], "swept so far" if n == 1 else "swept"))
-    out.append(Item("outline", IDX["control"], "control poses"))
+    kinds = {getattr(m.motion, "kind", "bezier") == "through" for m in scene.movers}
+    names = {frozenset({True}): "keyframes", frozenset({True, False}): "control poses, keyframes"}
+    out.append(Item("outline", IDX["control"], names.get(frozenset(kinds), "control poses")))
     out.append(Item("axes", IDX[MOVER_KEYS[0]], "principal axes (a, b)"))
     if scene.obstacles:
         out.append(Item("fill", IDX["obstacle"], "obstacle"))

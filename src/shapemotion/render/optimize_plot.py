@@ -171,7 +171,7 @@ def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
         lw=0.8,
         alpha=0.8,
         zorder=4,
-        label=f"{label} control poses",
+        label=f"{label} {'keyframes' if mr.motion.kind == 'through' else 'control poses'}",
     )
     for v in place(mr.body.outline, c[[0, -1]]):
         v = np.vstack([v, v[:1]])

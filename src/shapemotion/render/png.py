@@ -10,7 +10,8 @@ from shapemotion.render.palette import MOVER_MPL, OI
 from shapemotion.render.scene import (
     Scene,
     contacts,
-    fmt_weights,
+    control_words,
+    motion_label,
     place,
     prop_transforms,
     transform_points,
@@ -20,7 +21,7 @@ from shapemotion.render.scene import (
 def render_png(result, *, size=(900, 700), dpi: float = 100) -> bytes:
     """A static figure of a run (paper Fig. 4b style).
 
-    Shows each mover's centroid path and control polygon, its swept region (when
+    Shows each mover's centroid path and control polygon (or keyframes), its swept region (when
     the run measured it), the body at 11 evenly spaced s, the obstacles (those
     touched in vermillion, with a thick edge so that thin walls show), contact
     points (×), props at start (dotted) and end, and a legend with each mover's
@@ -59,8 +60,11 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
     ax = fig.add_subplot()
     touched = scene.touched()
     F.draw_obstacles(ax, scene.obstacles, touched)
+    words = []  # "control polygon", "keyframes": each gets one legend entry
     for i, m in enumerate(scene.movers):
-        _draw_mover(ax, m, MOVER_MPL[i % len(MOVER_MPL)], first=i == 0)
+        word = control_words(m.motion)
+        _draw_mover(ax, m, MOVER_MPL[i % len(MOVER_MPL)], first=word not in words)
+        words += [word] if word not in words else []
     pts = [c.point for m in scene.movers for c in contacts(m) if c.point is not None]
     if pts:
         pts = np.asarray(pts, dtype=np.float64)
@@ -84,7 +88,7 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
     swept = any(m.swept is not None for m in scene.movers)
     F.title(
         ax,
-        f"{scene.name or 'motion'}: path, control polygon, "
+        f"{scene.name or 'motion'}: path, {' and '.join(words) or 'control polygon'}, "
         f"{'swept region, ' if swept else ''}the body at 11 evenly spaced s",
     )
     handles = ax.get_legend_handles_labels()[0]
@@ -136,8 +140,7 @@ def _draw_mover(ax, m, colour: str, first: bool) -> None:
         color=colour,
         lw=1.8,
         zorder=4,
-        label=f"{m.name}: e = {float(m.motion.e):.3g}, weights "
-        f"({fmt_weights(m.motion.weights)}), frame {m.motion.frame}",
+        label=motion_label(m.name, m.motion),
     )
     ax.plot(
         ctrl[:, 0],
@@ -148,7 +151,7 @@ def _draw_mover(ax, m, colour: str, first: bool) -> None:
         color=OI["dark"],
         lw=0.9,
         zorder=4,
-        label="control polygon (principal-frame centroids)" if first else None,
+        label=f"{control_words(m.motion)} (principal-frame centroids)" if first else None,
     )
 
 

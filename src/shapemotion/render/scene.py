@@ -26,6 +26,21 @@ def fmt_weights(weights) -> str:
     return ", ".join(f"{float(w):g}" for w in weights)
 
 
+def control_words(motion) -> str:
+    """What a motion's poses are called in a legend: a ``through`` motion passes through
+    its keyframes; the others are pulled by a control polygon."""
+    return "keyframes" if getattr(motion, "kind", "bezier") == "through" else "control polygon"
+
+
+def motion_label(name: str, motion) -> str:
+    """``"plank: e = 0.1, weights (1, 1, 1), frame start"``; no weights for a ``through``
+    motion, which has none (it passes through its keyframes)."""
+    weights = (
+        "" if control_words(motion) == "keyframes" else f"weights ({fmt_weights(motion.weights)}), "
+    )
+    return f"{name}: e = {float(motion.e):.3g}, {weights}frame {motion.frame}"
+
+
 def shape_geometry(shape) -> tuple[str, np.ndarray]:
     """("polygon", (M, 2)) or ("line", (2, 2)) world geometry of a model shape."""
     from shapemotion import geometry
