@@ -397,7 +397,7 @@ def _outputs(out: Path, res, given: _Given, shape, body, principal, args, parame
     d = report.fit_to_dict(
         res, offset=body.offset, source=given.file, rows=given.rows, settings=settings
     )
-    png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit")
+    png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit", rows=given.rows)
     return {
         out / "fit.toml": scenario_to_toml(sc),
         out / "fit.json": report.to_json(d),

@@ -23,6 +23,7 @@ def fit_png(
     title: str = "",
     samples: int = 41,
     dpi: int = 100,
+    rows=None,
 ) -> bytes:
     """Render the fit as PNG bytes.
 
@@ -33,14 +34,32 @@ def fit_png(
         The given principal-frame poses.
     outline : ndarray, shape (M, 2)
         The body's outline in its principal frame.
+    rows : sequence of int, optional
+        The file row of each given pose, as fit.md numbers them (default 1, 2, ...).
     """
-    import matplotlib
+    fig = build_figure(res, given, outline, title=title, samples=samples, dpi=dpi, rows=rows)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
 
-    matplotlib.use("Agg")
+
+def build_figure(res, given, outline, *, title="", samples=41, dpi=100, rows=None):
+    """The matplotlib Figure that :func:`fit_png` saves (for checks of its artists)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11, 5), dpi=dpi)
+    FigureCanvasAgg(fig)
     ax, bars = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
+    _draw_motion(ax, res, given, outline, samples)
+    ax.set_title(title or f"{res.kind} fit, degree {res.degree}, e = {res.e:.3g}")
+    ax.legend(loc="best", fontsize=8)
+    _draw_residuals(bars, res, rows)
+    fig.tight_layout()
+    return fig
+
+
+def _draw_motion(ax, res, given, outline, samples) -> None:
     closed = np.vstack([outline, outline[:1]])
     for k, pts in enumerate(transform_points(given, closed)):
         ax.fill(
@@ -60,10 +79,10 @@ def fit_png(
             color="tab:blue",
             lw=0.6,
             alpha=0.55,
-            label="fitted motion" if k == 0 else None,
+            label=f"fitted motion, the body at {samples} s" if k == 0 else None,
         )
     path = res.poses_at(np.linspace(0.0, 1.0, 400))
-    ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=1.5)
+    ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=1.5, label="fitted centroid path")
     ax.plot(
         res.control[:, 0],
         res.control[:, 1],
@@ -74,9 +93,13 @@ def fit_png(
         label="control poses (centroids)",
     )
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title(title or f"{res.kind} fit, degree {res.degree}, e = {res.e:.3g}")
-    ax.legend(loc="best", fontsize=8)
-    idx = np.arange(res.residual_norm.shape[0])
+
+
+def _draw_residuals(bars, res, rows) -> None:
+    n = res.residual_norm.shape[0]
+    # numbered by file row, as fit.md's table of given poses numbers them
+    rows = list(range(1, n + 1)) if rows is None else [int(r) for r in rows]
+    idx = np.arange(n)
     width = 0.4 if res.baseline is not None else 0.8
     bars.bar(
         idx - (width / 2 if res.baseline is not None else 0),
@@ -93,11 +116,9 @@ def fit_png(
             color="0.6",
             label="unit-weight x, y, θ fit",
         )
-    bars.set_xlabel("given pose")
+    step = max(1, int(np.ceil(n / 12)))  # at most about 12 labels, so they never overlap
+    bars.set_xticks(idx[::step], [str(r) for r in rows[::step]])
+    bars.set_xlabel("given pose: row of the file (as in fit.md)")
     bars.set_ylabel("object-norm distance D (Eq. 5)")
     bars.set_title(f"residuals: RMS {res.rms_norm:.3g}, max {res.max_norm:.3g}")
     bars.legend(fontsize=8)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return buf.getvalue()
