@@ -178,3 +178,55 @@ def test_gif_legend_names_keyframes_for_a_keyframe_motion():
 
     labels = [it.label for it in gif_legend.items(Scene(_keyframe_run()))]
     assert "keyframes" in labels and "control poses" not in labels
+
+
+# ---------------------------------------------------------------- tick labels on thumbnails
+
+
+def _tick_label_boxes(fig):
+    """Drawn tick labels and axis labels of the run's axes, as window boxes."""
+    r = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    box = ax.get_window_extent(r)
+    ticks = []
+    for t in ax.get_xticklabels() + ax.get_yticklabels():
+        if not (t.get_visible() and t.get_text()):
+            continue
+        bb = t.get_window_extent(r)
+        cx, cy = (bb.x0 + bb.x1) / 2, (bb.y0 + bb.y1) / 2
+        if box.x0 - 1 <= cx <= box.x1 + 1 or box.y0 - 1 <= cy <= box.y1 + 1:
+            ticks.append(bb)
+    labels = [a.label.get_window_extent(r) for a in (ax.xaxis, ax.yaxis) if a.label.get_text()]
+    return ticks, labels
+
+
+def _overlap(a, b) -> bool:
+    return min(a.x1, b.x1) - max(a.x0, b.x0) > 1 and min(a.y1, b.y1) - max(a.y0, b.y0) > 1
+
+
+@pytest.mark.parametrize(
+    ("size", "dpi"), [((60, 50), 100), ((40, 40), 100), ((90, 70), 100), ((200, 150), 300)]
+)
+def test_tiny_png_tick_labels_do_not_spill(hit, size, dpi):
+    from shapemotion.render import figure as F
+
+    fig = png.build_figure(hit, size=size, dpi=dpi)
+    F.layout(fig)
+    ticks, labels = _tick_label_boxes(fig)
+    canvas = fig.bbox
+    for bb in ticks:
+        assert bb.x0 >= canvas.x0 - 1 and bb.x1 <= canvas.x1 + 1
+        assert bb.y0 >= canvas.y0 - 1 and bb.y1 <= canvas.y1 + 1
+    boxes = ticks + labels
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert not _overlap(a, b)
+
+
+def test_tick_labels_kept_where_they_fit(hit):
+    from shapemotion.render import figure as F
+
+    fig = png.build_figure(hit, size=(900, 700))
+    F.layout(fig)
+    ticks, labels = _tick_label_boxes(fig)
+    assert len(ticks) >= 6 and len(labels) == 2

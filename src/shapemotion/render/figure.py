@@ -362,6 +362,77 @@ def _drop_legends_if_crowded(fig) -> None:
         layout(fig)
 
 
+def _shown_tick_boxes(axis, ax_box, renderer) -> list:
+    """Window boxes of an axis' drawn tick labels (matplotlib also lists labels of ticks
+    beyond the limits, which are not drawn)."""
+    out = []
+    for t in axis.get_ticklabels():
+        if not (t.get_visible() and t.get_text()):
+            continue
+        bb = t.get_window_extent(renderer)
+        cx, cy = 0.5 * (bb.x0 + bb.x1), 0.5 * (bb.y0 + bb.y1)
+        if ax_box.x0 - 1 <= cx <= ax_box.x1 + 1 or ax_box.y0 - 1 <= cy <= ax_box.y1 + 1:
+            out.append(bb)
+    return out
+
+
+def _boxes_meet(a, b, pad: float = 0.5) -> bool:
+    return not (
+        a.x1 <= b.x0 + pad or b.x1 <= a.x0 + pad or a.y1 <= b.y0 + pad or b.y1 <= a.y0 + pad
+    )
+
+
+def ticks_spill(ax, renderer) -> bool:
+    """True when a drawn tick label of ``ax`` sticks out of the canvas, or touches another
+    tick label or an axis label."""
+    box = ax.get_window_extent(renderer)
+    xs = _shown_tick_boxes(ax.xaxis, box, renderer)
+    ys = _shown_tick_boxes(ax.yaxis, box, renderer)
+    labels = [
+        lab.label.get_window_extent(renderer)
+        for lab in (ax.xaxis, ax.yaxis)
+        if lab.label.get_text()
+    ]
+    ticks = xs + ys
+    if any(_overflow(bb, ax.figure.bbox, -0.5) for bb in ticks):
+        return True
+    pairs = [(a, b) for i, a in enumerate(ticks) for b in ticks[i + 1 :]]
+    pairs += [(a, lab) for a in ticks for lab in labels]
+    return any(_boxes_meet(a, b) for a, b in pairs)
+
+
+def keep_ticks_readable(fig) -> bool:
+    """On a figure too small for them, fewer tick labels, then none, never labels that
+    spill out of the canvas or run into each other or into the axis labels.
+
+    Each axes tries at most three ticks an axis, then drops its tick labels and axis
+    labels. True when labels were dropped (the caller may lay the figure out again, to
+    give their room to the data).
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    plots = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    dropped = False
+    layout(fig)  # once; again only after a change (a draw of 20,000 obstacles takes a while)
+    for ax in plots:
+        for fix in ("fewer", "none"):
+            if not ticks_spill(ax, fig.canvas.get_renderer()):
+                break
+            if fix == "fewer":
+                lims = ax.get_xlim(), ax.get_ylim()
+                ax.xaxis.set_major_locator(MaxNLocator(nbins=2))
+                ax.yaxis.set_major_locator(MaxNLocator(nbins=2))
+                ax.set_xlim(*lims[0])  # a new locator must not move the data box
+                ax.set_ylim(*lims[1])
+            else:
+                ax.tick_params(labelbottom=False, labelleft=False)
+                ax.set_xlabel("")
+                ax.set_ylabel("")
+                dropped = True
+            layout(fig)
+    return dropped
+
+
 def equal_scales(fig, ax, bounds) -> None:
     """Equal x and y scales, the data box ``bounds`` widened to fill the laid-out axes.
 

@@ -110,6 +110,9 @@ def build_figure(result, *, size=(900, 700), dpi: float = 100):
         F.equal_scales(fig, ax, bounds)
 
     F.keep_titles_inside(fig, relayout)
+    if F.keep_ticks_readable(fig):  # the labels' room goes to the data
+        fig.set_layout_engine("constrained")
+        relayout()
     return fig
 
 
