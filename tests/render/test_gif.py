@@ -266,3 +266,24 @@ def test_frames_limit_comes_from_the_model(hit, set_limit):
     with pytest.raises(LimitError, match=r"frames: must be in \[1, 4\], got 5"):
         render_gif(hit, frames=5, size=(48, 48), progress=False)
     _ = post_scenario  # the scenario behind `hit`, see render/support.py
+
+
+def test_long_title_is_wrapped_inside_the_gif():
+    import dataclasses
+
+    from render.support import frames_rgb, post_scenario
+    from shapemotion.pipeline import run_scenario
+    from shapemotion.render import render_gif
+    from shapemotion.render.raster import Raster
+
+    name = "a-rather-long-scenario-name-for-the-plank-past-the-post-study-v2"
+    sc = dataclasses.replace(post_scenario(0.1), name=name)
+    frame = frames_rgb(render_gif(run_scenario(sc), frames=2, size=(300, 300)))[0]
+    band = frame[:40]  # the title's rows, above the axes
+    dark = band.max(axis=-1) < 100
+    assert dark.any()  # the title is drawn
+    assert not dark[:, -5:].any()  # and ends before the right edge (it used to run off)
+    r = Raster((0.0, 10.0, 0.0, 10.0), (300, 300), 100, name)
+    assert r.title_lines >= 2
+    one = Raster((0.0, 10.0, 0.0, 10.0), (300, 300), 100, "short")
+    assert one.title_lines == 1 and r.caption_xy[1] > one.caption_xy[1]  # caption below it

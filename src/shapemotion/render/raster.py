@@ -49,15 +49,18 @@ class Raster:
         self.w, self.h = w, h
         self.font_px = font_px(size)
         scale = min(w, h) / 600.0
+        pt = 72.0 / dpi  # points per pixel
+        fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, facecolor="white")
+        FigureCanvasAgg(fig)
+        title = _wrapped_title(fig, title, self.font_px, h)
+        lines = title.count("\n") + 1
         # Margins in pixels: tick labels left and below, the title and caption above.
-        band = min(2.4 * self.font_px + 4, 0.3 * h)
+        band = min(1.2 * (lines + 1) * self.font_px + 4, (0.3 if lines == 1 else 0.4) * h)
         left, bottom = min(52 * max(scale, 0.7), 0.2 * w), min(34 * max(scale, 0.7), 0.2 * h)
         self.legend_top = h - legend_px  # PIL row where the legend band starts
         bottom += legend_px
         right = min(10.0, 0.05 * w)
         aw, ah = w - left - right, max(h - bottom - band, 1.0)
-        fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi, facecolor="white")
-        FigureCanvasAgg(fig)
         ax = fig.add_axes((left / w, bottom / h, aw / w, ah / h))
         # Equal scales: widen the data box to the axes' pixel aspect ratio.
         x0, x1, y0, y1 = bounds
@@ -65,7 +68,6 @@ class Raster:
         unit = max((x1 - x0) / aw, (y1 - y0) / ah)  # data units per pixel
         ax.set_xlim(cx - 0.5 * unit * aw, cx + 0.5 * unit * aw)
         ax.set_ylim(cy - 0.5 * unit * ah, cy + 0.5 * unit * ah)
-        pt = 72.0 / dpi  # points per pixel
         ax.tick_params(labelsize=max(8.0, 11 * scale) * pt, color="0.3", labelcolor="0.2", length=3)
         ax.grid(True, color="0.9", linewidth=0.8)
         ax.set_axisbelow(True)
@@ -89,7 +91,8 @@ class Raster:
         self.axes_box = (c0, r0, c1, r1)
         # The trail covers the background and the light grid lines.
         self.free = inside & (grey >= 200)
-        self.caption_xy = (6, 4 + 1.25 * self.font_px)
+        self.caption_xy = (6, 4 + (1.25 + 1.2 * (lines - 1)) * self.font_px)
+        self.title_lines = lines
         self.px_per_unit = float(math.hypot(self._m[0, 0], self._m[1, 0]))
         fig.clf()
 
@@ -100,6 +103,22 @@ class Raster:
         u = m[0, 0] * x + m[0, 1] * y + m[0, 2] - 0.5
         v = self.h - (m[1, 0] * x + m[1, 1] * y + m[1, 2]) - 0.5
         return np.stack([u, v], axis=-1)
+
+
+def _wrapped_title(fig, title: str, px: float, h: int) -> str:
+    """The title wrapped to the image's width (measured, at its font), in as many lines as
+    fit in 40 % of the height with the caption below; the last shown line ends in "…"."""
+    from shapemotion.render.figure import wrap_to
+
+    if not title:
+        return title
+    w = fig.bbox.width
+    text = wrap_to(fig, title, px * 72.0 / fig.dpi, max(w - 12.0, 1.0) / w)
+    lines = text.split("\n")
+    room = max(1, int((0.4 * h - 4) / (1.2 * px)) - 1)
+    if len(lines) > room:
+        lines = [*lines[: room - 1], lines[room - 1].rstrip() + "…"]
+    return "\n".join(lines)
 
 
 def font_px(size) -> int:
