@@ -470,7 +470,7 @@ def _outputs(out: Path, res, given: _Given, shape, body, principal, args, parame
         poses=principal,
         pose_weights=given.weight,
     )
-    png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit")
+    png = fit_png(res, principal, body.outline, title=f"{stem}: {res.kind} fit", rows=given.rows)
     files = {
         out / "fit.toml": scenario_to_toml(sc),
         out / "fit.json": report.to_json(d),

@@ -137,13 +137,16 @@ def _named_mover(run, name):
 
 def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
     if mr.swept is not None:
+        # outline and hatch, no fill: two translucent fills blend to the obstacles' grey
+        # where they overlap; crossed hatching in two hues never reads as an obstacle
         _draw_geom(
             ax,
             mr.swept.geometry,
-            facecolor=colour,
+            facecolor="none",
             edgecolor=colour,
-            alpha=0.22,
-            lw=0.6,
+            hatch="////" if dashed else "\\\\",
+            lw=1.0,
+            ls="--" if dashed else "-",
             zorder=1,
             label=f"{label} swept region (area {mr.swept.area:.4g})",
         )
@@ -168,7 +171,7 @@ def _draw_motion(ax, mr, colour: str, label: str, dashed: bool) -> None:
         lw=0.8,
         alpha=0.8,
         zorder=4,
-        label=f"{label} control poses",
+        label=f"{label} {'keyframes' if mr.motion.kind == 'through' else 'control poses'}",
     )
     for v in place(mr.body.outline, c[[0, -1]]):
         v = np.vstack([v, v[:1]])
@@ -189,7 +192,7 @@ def _panel_motions(ax, baseline, best, mover: str) -> None:
     ax.margins(0.04)
     ax.autoscale_view()
     F.style_axes(ax)
-    title = f"(a) {sc.name}: mover {mover!r}, swept regions shaded"
+    title = f"(a) {sc.name}: mover {mover!r}, swept regions hatched"
     if best is None:
         title += " (no feasible candidate)"
     F.title(ax, title, width_frac=0.5)
