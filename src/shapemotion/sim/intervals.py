@@ -160,7 +160,7 @@ def _deepest(ms: MoverSearch, x_id, run, steps, s_lo, s_hi, tol):
 def _polish(f, a: float, b: float) -> None:
     """Minimise f on [a, b] to about GOLDEN_TOL in s (f records its own best).
 
-    scipy's bounded Brent method (golden sections with parabolic steps) needs
+    A bounded Brent search (``_bounded_min``: golden sections with parabolic steps) needs
     fewer evaluations than plain golden sections for the smooth depth near its
     peak; each evaluation is a pymunk query, so that is what counts.
     """

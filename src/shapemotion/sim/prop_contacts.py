@@ -27,9 +27,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from shapemotion import geometry, model
+from shapemotion._bounded_min import bounded_minimum
 from shapemotion.sim.batch_distance import ccw, placed_batch, signed_distances
 from shapemotion.sim.bound import TravelBound
 from shapemotion.sim.checks import track_poses
@@ -148,11 +148,8 @@ class _Pair:
         """The smallest d found by a bounded Brent search on ``[s_lo, s_hi]``, or (s0, d0)."""
         if not s_hi - s_lo > S_TOL:
             return s0, d0
-        res = minimize_scalar(
-            lambda x: self.distances(np.array([x]))[0],
-            bounds=(s_lo, s_hi),
-            method="bounded",
-            options={"xatol": 1e-7, "maxiter": 40},
+        res = bounded_minimum(
+            lambda x: self.distances(np.array([x]))[0], s_lo, s_hi, xatol=1e-7, max_evals=40
         )
         return (float(res.x), float(res.fun)) if res.fun < d0 else (s0, d0)
 
