@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import time
 
 import numpy as np
 import pytest
@@ -86,15 +85,13 @@ def many_posts(n: int) -> Scenario:
 
 
 @pytest.mark.slow
-def test_png_with_20000_obstacles_is_fast():
-    """The 20,000 posts are drawn as one collection: well under the 45 s that one
-    patch per obstacle took (benchmarks/render.py compares it with the GIF)."""
+def test_png_with_20000_obstacles_draws_them():
+    """20,000 posts make a whole figure. Their speed (one collection, not 45 s of one
+    patch each) is benchmarks/render.py's to measure, and the structure is
+    test_obstacles_are_one_collection_each_kind's: a timed test fails on a loaded machine."""
     res = run_scenario(many_posts(20_000), measures=False)
-    t0 = time.perf_counter()
     data = render_png(res, size=(900, 700))
-    dt = time.perf_counter() - t0
     assert_figure(data, (900, 700), min_colours=10)
-    assert dt < 10.0, dt
 
 
 def test_obstacles_are_one_collection_each_kind(hit):
