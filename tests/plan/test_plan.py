@@ -132,6 +132,31 @@ def test_bad_inputs_exit_2_and_write_nothing(tmp_path, capsys, args, message):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("clearance", [None, "0"])
+def test_a_goal_overlapping_a_polygon_is_refused_at_clearance_0(tmp_path, capsys, clearance):
+    # polygons give distance 0 when they overlap: that is a collision, not a clearance of 0
+    path = tmp_path / "in.toml"
+    path.write_text(
+        'name = "wall-goal"\n'
+        "[[movers]]\n"
+        'name = "plank"\n'
+        'body = { type = "box", size = [0.6, 0.1] }\n'
+        "poses = [[0.0, 0.0, 0.0], [3.0, 0.0, 90.0]]\n"
+        "[[obstacles]]\n"
+        'name = "block"\n'
+        'type = "box"\n'
+        "center = [3.5, 0.0]\n"
+        "size = [1.0, 1.0]\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "out"
+    extra = [] if clearance is None else ["--clearance", clearance]
+    assert main(["plan", str(path), "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "goal" in err[0] and "collides with obstacle 'block'" in err[0]
+    assert not out.exists()
+
+
 def test_bad_plan_table_names_the_key(tmp_path, capsys):
     text = scenario_to_toml(circle_field(0)).replace('planner = "rrtconnect"', 'planner = "rrt*"')
     path = tmp_path / "x.toml"

@@ -162,7 +162,8 @@ def _failure(run, problem: PlanProblem):
 
 def _check_end(world: World, problem: PlanProblem, which: str, pose) -> float:
     d, k = world.distances(np.asarray(pose)[None])
-    if d[0] < problem.clearance:
+    # a polygon that overlaps gives distance 0, which the default clearance 0 would pass
+    if d[0] <= 0.0 or d[0] < problem.clearance:
         name = world.names[k[0]] if k[0] >= 0 else "?"
         what = "collides with" if d[0] <= 0 else f"is within the clearance {problem.clearance:g} of"
         x, y, th = pose
