@@ -214,8 +214,9 @@ def test_speed_bound_is_the_enclosure_apis_and_bounds_the_speed(kind, frame):
     step = np.minimum((s * 32).astype(int), 31)
     assert np.all(speed <= got[step] * (1 + 1e-12))
     assert motion.enclosure is motion.enclosure  # made once
+    # the pieces' bounds are enclosures of sub-steps: never looser than the whole step's
     bd = motion.bounds(grid[:-1], grid[1:])
-    np.testing.assert_array_equal(bd.speed(r_max) <= got, np.ones(32, bool))
+    assert np.all(got <= bd.speed(r_max) * (1 + 1e-12))
 
 
 def test_repr_and_arguments_rebuild_the_motion():

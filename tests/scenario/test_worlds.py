@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -127,7 +128,8 @@ def test_unknown_cells_follow_the_unknown_key(unknown, hits):
 def test_the_map_round_trips_through_a_written_file(tmp_path):
     sc = sm.load_scenario(MAP_DOOR)
     text = scenario_to_toml(sc)
-    assert f'{{ name = "room", type = "map", file = "{ROOM_PGM.parent / "room.yaml"}" }}' in text
+    written = [o for o in tomllib.loads(text)["obstacles"] if o.get("type") == "map"]
+    assert written == [{"name": "room", "type": "map", "file": str(ROOM_PGM.parent / "room.yaml")}]
     path = tmp_path / "again.toml"
     path.write_text(text, encoding="utf-8")
     again = sm.load_scenario(path)
