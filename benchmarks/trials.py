@@ -2,9 +2,9 @@
 
 Run: python benchmarks/trials.py [--scenes N] [--repeats R]
 
-1. Throughput: ``trials.run_trials`` on the first N scenes (default 16, two settings) of
-   ``tests/trials/small-family.toml`` with 1 worker (this process) and 2 workers (a
-   process pool per batch, start-up included), interleaved; the median runs/s of each
+1. Throughput: ``trials.run_trials`` on the first N scenes (default 64, two settings) of
+   ``tests/trials/small-family.toml`` with 1 worker (this process) and 2 workers (one
+   process pool for the run, its start-up included), interleaved; the median runs/s of each
    and their ratio (target: 2 workers >= 1.8x).
 2. Overhead: in this process, ``trials.evaluate_scene`` (drawing the scene, the
    preflight, the run, the row) against ``pipeline.run_scenario`` alone on the same
@@ -54,7 +54,7 @@ def throughput(scenes: int, repeats: int) -> dict:
         for workers in (1, 2):
             with tempfile.TemporaryDirectory() as d:
                 t, c = time.perf_counter(), _cpu()
-                trials.run_trials(plan, Path(d), workers=workers, batch=scenes)
+                trials.run_trials(plan, Path(d), workers=workers)
                 rates[workers].append(plan.family.rows / (time.perf_counter() - t))
                 cpu[workers].append((_cpu() - c) / plan.family.rows)
     one, two = statistics.median(rates[1]), statistics.median(rates[2])
@@ -146,7 +146,7 @@ def memory() -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenes", type=int, default=16)
+    ap.add_argument("--scenes", type=int, default=64)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

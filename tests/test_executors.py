@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pytest
 
+import shapemotion.errors
 from shapemotion import executors, study
 from shapemotion.scenario import load_scenario
 
@@ -321,3 +322,32 @@ def test_sigterm_to_optimize_keeps_the_best_so_far_and_stops_the_workers(tmp_pat
     assert rep["interrupted"] is True and 1 <= rep["evaluations"] < 400
     assert len(rep["history"]) == rep["evaluations"]
     assert code == 143
+
+
+def _square(_shared, x):
+    return x * x
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_run_unordered_keeps_at_most_window_items_unfinished(workers):
+    # items are read lazily: when a result comes back, at most `window` more than the
+    # results seen so far have been taken from the iterable
+    pulled = []
+
+    def items():
+        for k in range(40):
+            pulled.append(k)
+            yield k
+
+    results = {}
+    jobs = executors.run_unordered(_square, items(), workers=workers, window=3)
+    for seen, (i, value) in enumerate(jobs, start=1):
+        assert len(pulled) <= seen - 1 + 3, (len(pulled), seen)
+        results[i] = value
+    assert results == {k: k * k for k in range(40)}
+
+
+@pytest.mark.parametrize("window", [0, -1, 1.5, True])
+def test_run_unordered_refuses_a_bad_window(window):
+    with pytest.raises(shapemotion.errors.InputError, match="window: must be an integer >= 1"):
+        list(executors.run_unordered(_square, [1, 2], window=window))

@@ -40,7 +40,9 @@ def loaded_after(*argv: str) -> tuple[int, list[str]]:
     return code, loaded
 
 
-@pytest.mark.parametrize("scenario", ["three-pose-post.toml", "slalom-keyframes.toml", "crates.toml"])
+@pytest.mark.parametrize(
+    "scenario", ["three-pose-post.toml", "slalom-keyframes.toml", "crates.toml"]
+)
 def test_run_without_figures_imports_no_plotting_and_no_optimiser(tmp_path, scenario):
     path = str(ROOT / "scenarios" / scenario)
     code, loaded = loaded_after("run", path, "--format", "none", "--out", str(tmp_path))

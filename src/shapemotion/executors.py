@@ -19,16 +19,16 @@ Progress: :func:`progress_bar` is the one tqdm bar of ``compare`` and ``optimize
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
 import multiprocessing
 import os
 import signal
-import socket
-import struct
 import sys
 import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sized
 
+from shapemotion._dask_greeting import greeting_fault
 from shapemotion._progress import progress_bar
 from shapemotion.errors import InputError
 
@@ -274,112 +274,10 @@ async def _probe(address: str, timeout: float) -> None:
     await comm.close()
 
 
-#: A scheduler's first message (its handshake) is a few hundred bytes; a greeting
-#: that announces more than this is not one, and is never read.
-_MAX_GREETING = 1 << 20
-
-
-def _recv_upto(sock, n: int, deadline: float) -> tuple[bytes, str]:
-    """Up to ``n`` bytes, stopping at the deadline or when the peer closes.
-
-    Returns the bytes and why reading stopped: ``"ok"``, ``"closed"`` or ``"timeout"``.
-    """
-    import time
-
-    buf = bytearray()
-    while len(buf) < n:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return bytes(buf), "timeout"
-        sock.settimeout(left)
-        try:
-            chunk = sock.recv(min(n - len(buf), 65536))
-        except TimeoutError:
-            return bytes(buf), "timeout"
-        if not chunk:
-            return bytes(buf), "closed"
-        buf += chunk
-    return bytes(buf), "ok"
-
-
-def _quoted(data: bytes) -> str:
-    r"""What a peer sent, for one line: its first line if it is text, else its first bytes.
-
-    >>> _quoted(b"SSH-2.0-OpenSSH_9.6\r\nmore")
-    "'SSH-2.0-OpenSSH_9.6'"
-    >>> _quoted(bytes([0, 255, 7]))
-    '3 bytes of binary data (00ff07)'
-    """
-    line = data.split(b"\n", 1)[0].rstrip(b"\r")
-    text = line.decode("ascii", "replace")
-    if line and text.isprintable():
-        return repr(text if len(text) <= 60 else text[:57] + "...")
-    return f"{len(data)} bytes of binary data ({data[:16].hex()}{'...' if len(data) > 16 else ''})"
-
-
-def _framing_fault(head: bytes) -> str | None:
-    """Why 16 bytes cannot begin a Dask message over TCP, or None when they can.
-
-    Dask's TCP framing (``distributed.comm.tcp``): a little-endian uint64 with the
-    byte count that follows, then the frame count and each frame's length, uint64s.
-    """
-    total, n_frames = struct.unpack("<QQ", head)
-    if not 1 <= n_frames <= 64:
-        return f"a frame count of {n_frames}"
-    if not 8 + 8 * n_frames <= total <= _MAX_GREETING:
-        return f"a message length of {total} bytes"
-    return None
-
-
-def _greeting_fault(address: str, host: str, port: int, deadline: float) -> str | None:
-    """None when what listens at ``host:port`` greets as a Dask scheduler does, else why not.
-
-    A scheduler writes its handshake as soon as it accepts a connection, so the
-    greeting is read before anything is sent, every read bounded by the deadline:
-    a banner or an HTTP server is told apart without feeding its bytes to Dask's
-    reader (which would take a banner's first 8 bytes for a length of exabytes).
-    """
-    import time
-
-    try:
-        sock = socket.create_connection((host, port), timeout=max(deadline - time.monotonic(), 0))
-    except ConnectionRefusedError:
-        raise InputError(
-            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: "
-            "nothing listens there (connection refused)"
-        ) from None
-    except TimeoutError:
-        raise InputError(
-            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: nothing answered"
-        ) from None
-    except OSError as exc:
-        raise InputError(
-            f"dask: cannot connect to {address!r} within {CONNECT_TIMEOUT_S} s: {_one_line(exc)}"
-        ) from None
-    with sock:
-        head, why = _recv_upto(sock, 16, deadline)
-        if not head:
-            if why == "closed":
-                return "it accepted the connection and closed it without a word"
-            return (
-                f"it accepted the connection but sent nothing within {CONNECT_TIMEOUT_S} s "
-                "(a Dask scheduler greets at once)"
-            )
-        fault = _framing_fault(head) if len(head) == 16 else "a message cut short"
-        if fault is None:
-            total = struct.unpack("<Q", head[:8])[0]
-            rest, why = _recv_upto(sock, total - 8, deadline)
-            if len(rest) == total - 8:
-                return None
-            fault = "a message cut short"
-        more, _ = _recv_upto(sock, 64, min(deadline, time.monotonic() + 0.2))
-        return f"it answered {_quoted(head + more)}, not Dask's framing ({fault})"
-
-
 def _connect(distributed, address: str):
     """A Client for ``address``, or an InputError within the connect timeout.
 
-    A ``tcp://`` address is first checked on a raw socket (:func:`_greeting_fault`);
+    A ``tcp://`` address is first checked on a raw socket (``_dask_greeting``);
     then a bare Dask connection is made, under the same overall deadline. The bare
     connection also keeps a Client whose constructor fails (an unknown scheme, a
     missing port) from being left half-made: its ``__del__`` later blocks for 20 s
@@ -403,7 +301,11 @@ def _connect(distributed, address: str):
         except RuntimeError:  # no loop in this thread (the CLI): probe first
             in_loop = False
         if not in_loop:
-            fault = _greeting_fault(address, host, int(port), deadline) if scheme == "tcp" else None
+            fault = (
+                greeting_fault(address, host, int(port), deadline, CONNECT_TIMEOUT_S)
+                if scheme == "tcp"
+                else None
+            )
             if fault is not None:
                 raise InputError(f"dask: {address!r} is not a Dask scheduler: {fault}")
             left = deadline - time.monotonic()
@@ -456,40 +358,68 @@ def dask_client(dask) -> Iterator:
         client.close()
 
 
-def _dask_unordered(func, shared, items, dask) -> Iterator[tuple[int, object]]:
+def _dask_unordered(func, shared, items, dask, window) -> Iterator[tuple[int, object]]:
     distributed = _import_distributed()
     with dask_client(dask) as client:
         ref = client.scatter(shared, broadcast=True, hash=False)
-        futures = [client.submit(func, ref, item, pure=False) for item in items]
-        index = {f.key: i for i, f in enumerate(futures)}
+        source = enumerate(items)
+        pending: dict = {}  # future key -> (index, future)
+
+        def submit(n):
+            futures = []
+            for i, item in itertools.islice(source, n):
+                fut = client.submit(func, ref, item, pure=False)
+                pending[fut.key] = (i, fut)
+                futures.append(fut)
+            return futures
+
         try:
             # The loop is the client's: as_completed would otherwise look for a
             # default client, and ours is not one (set_as_default=False).
-            for fut in distributed.as_completed(futures, loop=client.loop):
-                yield index[fut.key], fut.result()
+            done = distributed.as_completed(submit(window), loop=client.loop)
+            for fut in done:
+                i, _ = pending.pop(fut.key)
+                result = fut.result()
+                for more in submit(1 if window is not None else 0):
+                    done.add(more)
+                yield i, result
         except BaseException:
-            client.cancel(futures)
+            client.cancel([f for _, f in pending.values()])
             raise
 
 
-def _pool_unordered(func, shared, items, workers) -> Iterator[tuple[int, object]]:
+def _pool_unordered(func, shared, items, workers, window) -> Iterator[tuple[int, object]]:
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    with _pool(min(workers, len(items)), shared) as ex:
-        futures = {ex.submit(_call_shared, func, item): i for i, item in enumerate(items)}
-        pending = set(futures)
+    source = enumerate(items)
+    with _pool(workers, shared) as ex:
+        futures: dict = {}
+
+        def top_up():
+            room = None if window is None else window - len(futures)
+            for i, item in itertools.islice(source, room):
+                futures[ex.submit(_call_shared, func, item)] = i
+
         try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            top_up()
+            while futures:
+                done, _ = wait(futures, return_when=FIRST_COMPLETED)
                 for fut in sorted(done, key=futures.__getitem__):
-                    yield futures[fut], fut.result()
+                    yield futures.pop(fut), fut.result()
+                top_up()
         except BaseException:  # Ctrl-C, SIGTERM, an error, or the caller closing us
             _abandon(ex)
             raise
 
 
 def run_unordered(
-    func: Callable, items: Iterable, *, shared=None, workers: int = 1, dask=None
+    func: Callable,
+    items: Iterable,
+    *,
+    shared=None,
+    workers: int = 1,
+    dask=None,
+    window: int | None = None,
 ) -> Iterator[tuple[int, object]]:
     """Yield ``(index, func(shared, item))`` for every item as it finishes.
 
@@ -497,6 +427,9 @@ def run_unordered(
     processes (``shared`` is sent to each once, by the pool initializer); ``dask``
     (an address or a Client) runs on a cluster (``shared`` scattered once to every
     worker). ``func`` must be a module-level function unless ``workers`` is 1.
+    ``window``: at most that many items are submitted and unfinished at once, and
+    ``items`` (any iterable, read lazily) are submitted as earlier ones finish, on one
+    pool or one scatter for the whole run; None submits every item at once.
 
     Close the generator (``contextlib.closing``) when stopping early: that
     cancels the pending items and stops the workers. An exception in ``func``
@@ -509,16 +442,21 @@ def run_unordered(
     >>> sorted(run_unordered(scaled, [1, 2, 3], shared=10))
     [(0, 10), (1, 20), (2, 30)]
     """
-    items = list(items)
-    if not items:
-        return
+    if window is not None and (isinstance(window, bool) or not isinstance(window, int)):
+        raise InputError(f"window: must be an integer >= 1, got {window!r}")
+    if window is not None and window < 1:
+        raise InputError(f"window: must be an integer >= 1, got {window!r}")
+    if isinstance(items, Sized):
+        if not len(items):
+            return
+        workers = min(workers, len(items))
     if dask is not None:
-        yield from _dask_unordered(func, shared, items, dask)
-    elif workers == 1 or len(items) == 1:
+        yield from _dask_unordered(func, shared, items, dask, window)
+    elif workers == 1:
         for i, item in enumerate(items):
             yield i, func(shared, item)
     else:
-        yield from _pool_unordered(func, shared, items, workers)
+        yield from _pool_unordered(func, shared, items, workers, window)
 
 
 def _serial_map(func, iterable) -> list:

@@ -48,7 +48,10 @@ def add_trials_parser(sub) -> None:
         help="keep the rows in DIR/trials.parquet (same family only) and run the rest",
     )
     p.add_argument(
-        "--batch", type=int, metavar="N", help="scenes per batch of futures (default 16 per worker)"
+        "--batch",
+        type=int,
+        metavar="N",
+        help="scenes unfinished at once, and per row group (default 16 per worker)",
     )
     p.add_argument(
         "--swept-rtol",

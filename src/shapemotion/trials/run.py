@@ -1,11 +1,12 @@
 """Running a family: scenes in bounded batches on any executor, rows streamed to Parquet.
 
-Scenes go to :func:`shapemotion.executors.run_unordered` a batch at a time (never
-all at once: a batch is at most ``batch`` scenes, by default 16 per worker), and a
-batch's rows are written as one row group when it completes, sorted by scene and
-setting, so an uninterrupted run writes the rows in that order. Ctrl-C or SIGTERM
-(inside :func:`shapemotion.executors.stop_signals`) cancels the batch, writes the rows
-of its scenes that had finished and closes the file; ``--resume`` then runs only the
+Scenes go to :func:`shapemotion.executors.run_unordered` on one pool (or cluster) for
+the whole run, at most ``batch`` of them unfinished at once (never all: by default 16
+per worker), and their rows are released in scene order and written as one row group
+per ``batch`` scenes, sorted by scene and setting, so an uninterrupted run writes the
+rows in that order. Ctrl-C or SIGTERM (inside
+:func:`shapemotion.executors.stop_signals`) cancels what is running, writes the rows of
+every scene that had finished and closes the file; ``--resume`` then runs only the
 scenes that are missing. Rows do not depend on the executor: scene k is drawn from
 ``(seed, k)`` alone.
 """
@@ -28,8 +29,8 @@ from shapemotion.trials.store import RowWriter, arrow_schema, done_scenes
 
 __all__ = ["TrialsRun", "run_trials"]
 
-#: Scenes per batch and worker when ``batch`` is not given: enough that the batch's
-#: last scenes, when a worker may idle, are a small share of it.
+#: Scenes unfinished at once (and per row group), per worker, when ``batch`` is not
+#: given: enough to keep every worker busy, few enough that little runs past a stop.
 SCENES_PER_WORKER = 16
 
 
@@ -47,18 +48,13 @@ class TrialsRun:
         return self.signal is not None
 
 
-def _batches(todo: np.ndarray, size: int) -> Iterator[list[int]]:
-    for i in range(0, len(todo), size):
-        yield [int(k) for k in todo[i : i + size]]
-
-
 def progress_bar(total: int, enabled):
     """The bar of ``trials`` (a name tests can replace)."""
     return executors.progress_bar(total, enabled, desc="trials", unit="scene")
 
 
 class _Runner:
-    """One run's batches: executor arguments, the writer and the bar."""
+    """One run: executor arguments, the writer, the bar and the rows not yet written."""
 
     def __init__(self, plan, writer, workers, client, progress, total):
         self.plan, self.writer = plan, writer
@@ -67,25 +63,46 @@ class _Runner:
         self.bar = None
         self.done = 0
 
-    def batch(self, scenes: list[int], guard) -> None:
-        finished: list[dict] = []
+    def run(self, todo: np.ndarray, size: int, guard) -> None:
+        """Run every scene of ``todo`` on one pool (or cluster), at most ``size`` at once.
+
+        Rows are released in the order of ``todo`` and written a row group of ``size``
+        scenes at a time, so an uninterrupted run writes them in scene order whatever
+        the workers' timing; a stop writes every finished row, in order or not.
+        """
+        finished: dict[int, list] = {}  # position in todo -> rows, not yet released
+        group: list[dict] = []
+        released = in_group = 0
         jobs = executors.run_unordered(
-            evaluate_scene, scenes, shared=self.plan, workers=self.workers, dask=self.client
+            evaluate_scene,
+            (int(k) for k in todo),
+            shared=self.plan,
+            workers=self.workers,
+            dask=self.client,
+            window=size,
         )
         try:
             with contextlib.closing(jobs):
-                for _, rows in jobs:
-                    finished += rows
+                for pos, rows in jobs:
+                    finished[pos] = rows
                     self.done += 1
                     # made after the first result: a fork pool forks before tqdm's thread
                     if self.bar is None:
                         self.bar = progress_bar(self.total, self.progress)
                     self.bar.update(1)
+                    while released in finished:
+                        group += finished.pop(released)
+                        released, in_group = released + 1, in_group + 1
+                        if in_group == size:
+                            with guard.deferred():
+                                self.writer.write(group)
+                            group, in_group = [], 0
                     if guard.signum is not None:  # a signal swallowed as "unraisable"
                         raise executors.Terminated(guard.signum)
         finally:  # also on Ctrl-C or SIGTERM: keep every finished row
+            rest = group + [row for pos in sorted(finished) for row in finished[pos]]
             with guard.deferred():
-                self.writer.write(finished)
+                self.writer.write(rest)
 
     def close(self) -> None:
         if self.bar is not None:
@@ -96,9 +113,9 @@ class _Runner:
 def _quiet_unraisable() -> Iterator[None]:
     """Drop a stop signal that Python can only report as "Exception ignored".
 
-    A pool forks for each batch, and a SIGTERM that lands in a fork hook (logging's
+    A pool forks its workers, and a SIGTERM that lands in a fork hook (logging's
     lock release) is raised where Python swallows exceptions and prints a traceback.
-    The guard has recorded it; the batch loop raises it again at the next result.
+    The guard has recorded it; the run loop raises it again at the next result.
     """
     default = sys.unraisablehook
 
@@ -156,7 +173,7 @@ def run_trials(
     progress : bool, optional
         A tqdm bar on stderr; None: only when stderr is a terminal.
     batch : int, optional
-        Scenes per batch of futures (default 16 per worker).
+        Scenes unfinished at once, and per row group (default 16 per worker).
 
     Returns
     -------
@@ -185,10 +202,10 @@ def run_trials(
         runner = _Runner(plan, writer, 1 if client else n, client, progress, len(todo))
         stopped = None
         try:
-            for scenes in _batches(todo, size):
-                runner.batch(scenes, guard)
-                if guard.signum is not None:  # arrived while a row group was written
-                    raise executors.Terminated(guard.signum)
+            if len(todo):
+                runner.run(todo, size, guard)
+            if guard.signum is not None:  # arrived while a row group was written
+                raise executors.Terminated(guard.signum)
         except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as executors.Terminated
             stopped = executors.signal_of(exc)
         finally:
