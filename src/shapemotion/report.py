@@ -100,6 +100,7 @@ def mover_to_dict(m) -> dict:
             if m.swept is None or m.swept.area_bounds is None
             else [json_float(v) for v in m.swept.area_bounds]
         ),
+        "swept_area_bounds_met": None if m.swept is None else m.swept.area_bounds_met,
         "swept_overlap_area": json_float(m.swept_overlap_area),
         "clearance": {"min": json_float(clr.min), "s": json_float(clr.s), "with": clr.with_},
         "path_length": json_float(m.path_length),
@@ -219,7 +220,7 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
             "swept area bounds (proven)",
             "—"
             if m["swept_area_bounds"] is None
-            else " to ".join(fmt_number(v, 8) for v in m["swept_area_bounds"]),
+            else " to ".join(fmt_number(v, 8) for v in m["swept_area_bounds"]) + _bounds_note(m),
         ),
         ("swept overlap area", fmt_number(m["swept_overlap_area"])),
         ("path length", fmt_number(m["path_length"], 8)),
@@ -227,6 +228,13 @@ def _mover_rows(m: dict) -> list[tuple[str, str]]:
         ("deviation from Bézier", fmt_number(m["deviation_from_bezier"], scale=size)),
         *_peak_rows(m),
     ]
+
+
+def _bounds_note(m: dict) -> str:
+    """What the bracket row adds when the sample cap stopped it short of --swept-rtol."""
+    if m.get("swept_area_bounds_met") is False:
+        return " (width target not met: the sample cap stopped the refinement)"
+    return ""
 
 
 def _motion_text(motion: dict) -> str:

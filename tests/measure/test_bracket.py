@@ -132,3 +132,68 @@ def test_the_report_carries_the_bracket_around_the_swept_area(report_validator):
         assert upper - lower <= 1e-2 * lower
     with pytest.raises(InputError, match="swept_rtol"):
         sm.run_scenario(sc, swept_rtol=0.0)
+
+
+# A 4e-6 × 4e-7 plank at (2, 4): its area, 1.6e-12, is far below the rounding
+# allowance of the chord region's area (docs/math.md, "The swept-area bracket"),
+# which scales with the squared distance from the origin and does not shrink as
+# the grid is refined, so no grid under the sample cap can reach 1e-3.
+TINY = [(-2e-6, -2e-7), (2e-6, -2e-7), (2e-6, 2e-7), (-2e-6, 2e-7)]
+TINY_MOVE = [[2, 4, 0], [2 + 18e-6, 4 + 6e-6, -60 * DEG]]
+
+
+def test_the_sample_cap_stopping_the_bracket_is_reported():
+    from shapemotion.measure.bracket import AREA_ROUNDING
+
+    r, _ = bracketed(TINY, TINY_MOVE, e=0.1)
+    lower, upper = r.area_bounds
+    assert r.area_bounds_met is False
+    assert upper - lower > 1e-3 * lower  # the width target really is missed
+    assert lower <= r.area <= upper
+    # the allowance alone (4 body vertices, extent > 4) is wider than the target
+    assert 1e-3 * r.area < AREA_ROUNDING * 4 * 16
+
+
+def test_a_bracket_that_reaches_its_width_says_so():
+    r, _ = bracketed(rect(2, 1), [[0, 0, 0], [5, 0, 0]], e=0.4, bracket_rtol=1e-4)
+    lower, upper = r.area_bounds
+    assert r.area_bounds_met is True
+    assert upper - lower <= 1e-4 * lower
+    assert (
+        swept_region(rect(2, 1), lambda s: np.column_stack([5 * s, 0 * s, 0 * s])).area_bounds_met
+        is None
+    )
+
+
+def _tiny_scenario(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(
+        'name = "tiny"\n[[movers]]\nname = "speck"\n'
+        'body = { type = "box", size = [4e-6, 4e-7] }\n'
+        "poses = [[2, 4, 0], [2.000018, 4.000006, -60]]\ne = 0.1\nsamples = 11\n",
+        encoding="utf-8",
+    )
+    return path
+
+
+def test_the_report_says_when_the_cap_stopped_the_bracket(tmp_path, report_validator):
+    import shapemotion as sm
+    from conftest import SCENARIOS
+    from shapemotion import report
+
+    rep = report.run_to_dict(sm.run_scenario(sm.load_scenario(_tiny_scenario(tmp_path))))
+    report_validator.validate(rep)
+    (m,) = rep["movers"]
+    assert m["swept_area_bounds_met"] is False
+    note = "width target not met"
+    assert note in report.to_text(rep) and note in report.to_markdown(rep)
+    ok = report.run_to_dict(sm.run_scenario(sm.load_scenario(SCENARIOS / "paper-two-poses.toml")))
+    assert [m["swept_area_bounds_met"] for m in ok["movers"]] == [True]
+    assert note not in report.to_text(ok) and note not in report.to_markdown(ok)
+
+
+def test_run_format_text_prints_the_note(tmp_path, capsys):
+    from shapemotion.cli import main
+
+    assert main(["run", str(_tiny_scenario(tmp_path)), "--format", "text"]) == 0
+    assert "width target not met" in capsys.readouterr().out

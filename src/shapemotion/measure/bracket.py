@@ -157,12 +157,16 @@ def area_bracket(body: np.ndarray, s: np.ndarray, poses: np.ndarray, motion, r_m
 def refine_bracket(body, s, poses, poses_at: Callable, motion, r_max, rtol, max_samples):
     """Double the grid until ``(upper − lower)/lower <= rtol`` (or the cap is reached).
 
-    Returns ``(lower, upper, samples)``; each bracket is proven, the finest is kept.
+    Returns ``(lower, upper, samples, met)``; each bracket is proven, the finest is
+    kept, and ``met`` is False when the cap of ``max_samples`` stopped the doubling
+    before the width reached ``rtol`` (the bracket is then still proven, only wider).
     """
     while True:
         lower, upper, _ = area_bracket(body, s, poses, motion, r_max)
-        if upper - lower <= rtol * lower or 2 * len(s) - 1 > max_samples:
-            return lower, upper, len(s)
+        if upper - lower <= rtol * lower:
+            return lower, upper, len(s), True
+        if 2 * len(s) - 1 > max_samples:
+            return lower, upper, len(s), False
         mid = 0.5 * (s[:-1] + s[1:])
         new = np.asarray(poses_at(mid), dtype=np.float64)
         s2, p2 = np.empty(2 * len(s) - 1), np.empty((2 * len(s) - 1, 3))

@@ -69,6 +69,10 @@ class SweptRegion:
         ``(lower, upper)``, proven bounds on the area swept by the continuous
         motion (docs/math.md, "The swept-area bracket"), when :func:`swept_region` was given a
         ``bracket``; None otherwise.
+    area_bounds_met : bool or None
+        With ``area_bounds``: whether they reached the requested relative width
+        (False when the cap of :data:`MAX_SAMPLES` stopped the refinement first);
+        None without a bracket.
     """
 
     geometry: BaseGeometry
@@ -76,6 +80,7 @@ class SweptRegion:
     error_bound: float
     samples: int
     area_bounds: tuple[float, float] | None = None
+    area_bounds_met: bool | None = None
 
 
 # --------------------------------------------------------------------------- validation
@@ -221,10 +226,10 @@ def _bracketed(region: SweptRegion, body, s, poses, poses_at, bracket, rtol) -> 
         s = np.concatenate([s, extra])
         order = np.argsort(s, kind="stable")
         s, poses = s[order], np.concatenate([poses, _call(poses_at, extra)])[order]
-    lower, upper, _ = refine_bracket(
+    lower, upper, _, met = refine_bracket(
         body, s, poses, lambda q: _call(poses_at, q), bracket, r_max, rtol, MAX_SAMPLES
     )
-    return dataclasses.replace(region, area_bounds=(lower, upper))
+    return dataclasses.replace(region, area_bounds=(lower, upper), area_bounds_met=met)
 
 
 # --------------------------------------------------------------------------- public API
