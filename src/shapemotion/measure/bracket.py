@@ -66,7 +66,12 @@ def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
 
 
 def _losses(W: np.ndarray, delta: np.ndarray) -> float:
-    """What the lower bound takes off area(C), summed over the pieces (docs/math.md).
+    """What the lower bound takes off area(C), summed over the pieces (docs/math.md)."""
+    return float(np.sum(_piece_losses(W, delta))) * (1 + 1e-9)
+
+
+def _piece_losses(W: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """What the lower bound takes off area(C) for each piece, shape (N-1, M).
 
     Piece (k, j) is edge j's sweep over step k, the image of the unit square
     under the bilinear map P(t, u) whose Jacobian J is bilinear with the corner
@@ -105,7 +110,7 @@ def _losses(W: np.ndarray, delta: np.ndarray) -> float:
     )
     whole = np.max(np.maximum(J, 0.0), axis=0)  # ∫ J⁺ over the square
     loss = np.where(band, np.minimum(strips + below + above, whole), whole)
-    return float(np.sum(np.where(J.max(axis=0) > 0, loss, 0.0))) * (1 + 1e-9)
+    return np.where(J.max(axis=0) > 0, loss, 0.0)
 
 
 def _corner_values(J00, J01, J10, J11, ua, ub):
@@ -138,37 +143,150 @@ def area_bracket(body: np.ndarray, s: np.ndarray, poses: np.ndarray, motion, r_m
     geometry : shapely geometry
         The chord region C on this grid.
     """
-    W = vertices_at(poses, body)
-    geom = region_geometry(W)
-    area = float(geom.area)
+    lower, upper, geom, _ = _bracket_on(body, poses, _deltas(s, _curvature(motion, s, r_max)))
+    return lower, upper, geom
+
+
+def _deltas(s: np.ndarray, acc: np.ndarray) -> np.ndarray:
+    """δ_k = h_k²/8 · K_k, the chord deviation bound of each step, shape (N-1,)."""
     h = np.diff(s)
     # (1 + 1e-12) covers the few roundings of these products and sums, each
     # within 2^-53 relative (the same below).
-    delta = h * h * 0.125 * _curvature(motion, s, r_max) * (1 + 1e-12)
+    return h * h * 0.125 * acc * (1 + 1e-12)
+
+
+def _bracket_on(body: np.ndarray, poses: np.ndarray, delta: np.ndarray):
+    """``(lower, upper, geometry, losses)`` for chord deviations δ_k, losses per step (N-1,)."""
+    W = vertices_at(poses, body)
+    geom = region_geometry(W)
+    area = float(geom.area)
     dmax = float(delta.max(initial=0.0))
     extent = float(np.max(np.abs(W)))
     vertices = int(shapely.get_num_coordinates(geom))
     rounding = AREA_ROUNDING * (vertices + W.shape[0] * W.shape[1]) * extent * extent
     upper = area + dmax * float(geom.length) + 0.5 * np.pi * dmax * dmax * vertices + rounding
-    lower = max((area - _losses(W, delta) - rounding) * (1 - 1e-12), 0.0)
-    return lower, upper * (1 + 1e-12), geom
+    pieces = _piece_losses(W, delta)
+    lower = max((area - float(np.sum(pieces)) * (1 + 1e-9) - rounding) * (1 - 1e-12), 0.0)
+    return lower, upper * (1 + 1e-12), geom, pieces.sum(axis=1)
 
 
 def refine_bracket(body, s, poses, poses_at: Callable, motion, r_max, rtol, max_samples):
-    """Double the grid until ``(upper − lower)/lower <= rtol`` (or the cap is reached).
+    """Refine the grid until ``(upper − lower)/lower <= rtol`` (or the cap is reached).
+
+    Every step is halved while that shrinks the width as the h² of the chord deviation
+    promises (at least twofold per halving); where it does not (a few steps whose
+    curvature bound dominates, as where a running weight's enclosure nears zero), or
+    where a group's bound is not finite, or where halving every step would pass the
+    cap, only the steps that dominate the width are halved (:func:`_refine_locally`).
 
     Returns ``(lower, upper, samples, met)``; each bracket is proven, the finest is
-    kept, and ``met`` is False when the cap of ``max_samples`` stopped the doubling
+    kept, and ``met`` is False when the cap of ``max_samples`` stopped the refinement
     before the width reached ``rtol`` (the bracket is then still proven, only wider).
     """
+    previous = np.inf
     while True:
-        lower, upper, _ = area_bracket(body, s, poses, motion, r_max)
+        acc = _grouped_curvature(motion, s, r_max)
+        if not np.all(np.isfinite(acc)):
+            break
+        lower, upper, _, _ = _bracket_on(body, poses, _deltas(s, acc))
         if upper - lower <= rtol * lower:
             return lower, upper, len(s), True
-        if 2 * len(s) - 1 > max_samples:
-            return lower, upper, len(s), False
+        if 2 * len(s) - 1 > max_samples or not 2 * (upper - lower) <= previous:
+            break
+        previous = upper - lower
         mid = 0.5 * (s[:-1] + s[1:])
         new = np.asarray(poses_at(mid), dtype=np.float64)
         s2, p2 = np.empty(2 * len(s) - 1), np.empty((2 * len(s) - 1, 3))
         s2[0::2], s2[1::2], p2[0::2], p2[1::2] = s, mid, poses, new
         s, poses = s2, p2
+    acc = np.fmin(acc, _step_curvature(motion, s[:-1], s[1:], r_max))
+    return _refine_locally(body, s, poses, poses_at, motion, r_max, rtol, max_samples, acc)
+
+
+def _grouped_curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
+    """:func:`_curvature` without its splitting fallback: inf where a group is unbounded."""
+    n = len(s) - 1
+    first = np.arange(0, n, _GROUP)
+    last = np.minimum(first + _GROUP, n)
+    acc_g = motion.bounds(s[first], s[last], mean_value=False).curvature(r_max)
+    acc = np.repeat(acc_g, np.diff(np.r_[first, n]))
+    return np.where(np.isfinite(acc), acc, np.inf)
+
+
+def _step_curvature(motion, a: np.ndarray, b: np.ndarray, r_max: float) -> np.ndarray:
+    """A bound on |p''| over each step ``[a, b]`` on its own; inf where it is unbounded."""
+    acc = motion.bounds(a, b, mean_value=False).curvature(r_max)
+    return np.where(np.isfinite(acc), acc, np.inf)
+
+
+#: Steps still unbounded at this width get the enclosure's own splitting
+#: (:func:`~shapemotion.motion.enclosure.bounded_steps`) instead of more samples.
+_SPLIT_WIDTH = 2.0**-20
+
+
+def _refine_locally(body, s, poses, poses_at, motion, r_max, rtol, max_samples, acc):
+    """Halve only the steps that dominate the width, until within rtol or at the cap.
+
+    A half step keeps its parent's curvature bound (a bound on a step bounds it on any
+    part) and takes its own where that is smaller, so each halving divides δ_k by at
+    least four; the bound of every step stays proven (docs/math.md, "The swept-area
+    bracket"). Returns as :func:`refine_bracket`.
+    """
+    while True:
+        acc = _bounded(motion, s, acc, r_max)
+        delta = _deltas(s, acc)
+        lower, upper, geom, losses = _bracket_on(body, poses, delta)
+        if upper - lower <= rtol * lower:
+            return lower, upper, len(s), True
+        target = rtol * (lower if lower > 0 else float(geom.area))
+        split = _dominant(delta, losses, float(geom.length), target)
+        # nothing left to halve (what remains is the rounding allowance), or the cap
+        if not split.any() or len(s) + int(split.sum()) > max_samples:
+            if not np.all(np.isfinite(acc)):  # no more samples: the enclosure splits instead
+                acc = _bounded(motion, s, acc, r_max, width=1.0)
+                lower, upper, _, _ = _bracket_on(body, poses, _deltas(s, acc))
+            return lower, upper, len(s), False
+        k = np.flatnonzero(split)
+        mid = 0.5 * (s[k] + s[k + 1])
+        new = np.asarray(poses_at(mid), dtype=np.float64)
+        halves = _step_curvature(motion, np.r_[s[k], mid], np.r_[mid, s[k + 1]], r_max)
+        child = np.fmin(np.tile(acc[k], 2), halves)
+        s = np.insert(s, k + 1, mid)
+        poses = np.insert(poses, k + 1, new, axis=0)
+        acc = np.insert(acc, k + 1, child[len(k) :])
+        acc[k + np.arange(len(k))] = child[: len(k)]
+
+
+def _bounded(motion, s, acc, r_max, width=_SPLIT_WIDTH):
+    """``acc`` with every step finite where it is narrower than ``width``: there the
+    enclosure's own splitting bounds it (wider ones are halved by adding samples); that
+    raises DenominatorError where a running weight cannot be excluded from zero."""
+    bad = np.flatnonzero(~np.isfinite(acc))
+    narrow = bad[s[bad + 1] - s[bad] <= width]
+    if not narrow.size:
+        return acc
+    from shapemotion.motion.enclosure import bounded_steps
+
+    pieces = bounded_steps(motion, s[narrow], s[narrow + 1], mean_value=False)
+    step = np.searchsorted(s, pieces.a, side="right") - 1
+    worst = np.zeros(len(acc))
+    np.maximum.at(worst, step, pieces.curvature(r_max))
+    acc = acc.copy()
+    acc[narrow] = worst[narrow]
+    return acc
+
+
+def _dominant(delta, losses, perimeter, target):
+    """The steps to halve: those whose δ_k alone widens ``upper`` by over a quarter of the
+    target, and the largest losses until what remains of them is a quarter of it (none
+    when the steps' share of the width is already below that)."""
+    with np.errstate(invalid="ignore"):
+        split = ~np.isfinite(delta) | (delta * perimeter > 0.25 * target)
+    order = np.argsort(losses)[::-1]
+    rest = np.cumsum(losses[order][::-1])[::-1]  # losses of this step and all smaller ones
+    split[order[rest > 0.25 * target]] = True
+    if split.any():
+        # at least the largest sixteenth of the contributions, so the rounds stay few
+        share = np.nan_to_num(delta * perimeter, nan=np.inf) + losses
+        split[np.argsort(share)[::-1][: max(1, len(share) // 16)]] = True
+    return split
