@@ -14,7 +14,10 @@ import math
 import time
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from shapemotion.errors import DenominatorError
 from shapemotion.measure import swept_region
 from shapemotion.motion.kind_enclosure import motion_enclosure
 
@@ -48,3 +51,30 @@ def test_the_steep_bezier_gets_a_bracket_within_1e_2_in_30_s():
     s = np.unique(np.r_[u, 0.01 * u**4, 1.0 - 0.01 * u**4])
     reference = swept_region(PLANK, enc.poses_at(s)).area
     assert lower <= reference <= upper
+
+
+poses = st.tuples(st.floats(-10, 10), st.floats(-10, 10), st.floats(-3, 3))
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(poses, min_size=2, max_size=5), st.floats(0.1, 1.0), st.integers(0, 2**31))
+def test_local_halving_brackets_a_fine_reference(ctrl, e, seed):
+    # the local refinement on its own (refine_bracket takes it only where uniform
+    # halving stalls), from a 9-sample grid, against the chord area on 16,385 samples
+    from shapemotion.measure.bracket import _refine_locally, _step_curvature
+
+    w = np.exp(np.random.default_rng(seed).uniform(-1, 1, len(ctrl)))
+    enc = motion_enclosure("bezier", np.array(ctrl), e=e, weights=w, frame="pair")
+    body = np.array(PLANK, dtype=float)
+    s = np.linspace(0.0, 1.0, 9)
+    try:
+        acc = _step_curvature(enc, s[:-1], s[1:], math.hypot(2, 0.2))
+        lower, upper, _, met = _refine_locally(
+            body, s, enc.poses_at(s), enc.poses_at, enc, math.hypot(2, 0.2), 1e-3, 65537, acc
+        )
+    except DenominatorError:
+        return
+    reference = swept_region(PLANK, enc.poses_at, samples=16385).area
+    # the reference's own chord error is ~h² ≈ 4e-9 relative
+    assert lower <= reference * (1 + 1e-7) and reference * (1 - 1e-7) <= upper
+    assert not met or upper - lower <= 1e-3 * lower
