@@ -1,9 +1,9 @@
 """Tests of shapemotion.motion.enclosure: every enclosure holds the true derivatives.
 
-The true derivatives come from an independent route: central differences of
-``casteljau`` itself (step h = 1e-5 for the first derivative, error about
-h²/6·|f'''| + eps·|f|/h; h = 1e-4 for the second), checked at points spread over
-each step. The check (``violations``) is the same for the random motions and for
+The true derivatives come from another route: ``casteljau``'s exact forward-mode jets
+(``order=2``), written apart from the interval recursion and checked against finite
+differences in test_derivatives.py, at points spread over each step. The check
+(``violations``) is the same for the random motions and for
 a bound narrowed on purpose by 1 %, which it must catch.
 """
 
@@ -37,15 +37,11 @@ DEG = math.pi / 180
 
 
 def derivatives(ctrl, s, e, w, frame):
-    """``(|d'|, |θ'|, |d''|, |θ''|)`` at s by central differences of casteljau."""
-    h1, h2 = 1e-5, 1e-4
-    s = np.clip(s, h2, 1 - h2)  # stay inside [0, 1]
-
-    def at(x):
-        return casteljau(ctrl, x, e=e, weights=w, frame=frame)
-
-    d1 = (at(s + h1) - at(s - h1)) / (2 * h1)
-    d2 = (at(s + h2) - 2 * at(s) + at(s - h2)) / (h2 * h2)
+    """``(|d'|, |θ'|, |d''|, |θ''|)`` at s, exact: casteljau's forward-mode jets, an
+    implementation of the recursion apart from the interval one. (Central differences,
+    used before, erred by 1e-5 relative at |θ''| ~ 7e3 and raised a false alarm.)"""
+    j = casteljau(ctrl, s, e=e, weights=w, frame=frame, order=2)
+    d1, d2 = j[1], j[2]
     return (
         np.hypot(d1[:, 0], d1[:, 1]),
         np.abs(d1[:, 2]),
@@ -56,7 +52,7 @@ def derivatives(ctrl, s, e, w, frame):
 
 
 def violations(bounds, ctrl, e, w, frame, points=41):
-    """Points where a finite-difference derivative exceeds its bound, beyond its own error."""
+    """Points where an exact derivative exceeds its bound, beyond float rounding."""
     bad = []
     for k in range(len(bounds.a)):
         a, b = bounds.a[k], bounds.b[k]
@@ -65,15 +61,15 @@ def violations(bounds, ctrl, e, w, frame, points=41):
         s = np.linspace(a, b, points)
         try:
             d1, t1, d2, t2, s_used = derivatives(ctrl, s, e, w, frame)
-        except DenominatorError:  # a difference point beyond the motion's end of life
+        except DenominatorError:  # a point past the motion's end of life
             continue
         inside = (s_used >= a) & (s_used <= b)
         scale = float(np.abs(np.asarray(ctrl)[:, :2]).max()) + 1.0
         for name, got, bound, tol in (
-            ("d1", d1, bounds.d1[k], 1e-6 * scale),
-            ("t1", t1, bounds.t1[k], 1e-6),
-            ("d2", d2, bounds.d2[k], 1e-3 * scale),
-            ("t2", t2, bounds.t2[k], 1e-3),
+            ("d1", d1, bounds.d1[k], 1e-9 * scale),
+            ("t1", t1, bounds.t1[k], 1e-9),
+            ("d2", d2, bounds.d2[k], 1e-9 * scale),
+            ("t2", t2, bounds.t2[k], 1e-9),
         ):
             over = inside & (got > bound * (1 + 1e-6) + tol)
             if over.any():
