@@ -48,10 +48,7 @@ def _curvature(motion, s: np.ndarray, r_max: float) -> np.ndarray:
     from shapemotion.motion.enclosure import bounded_steps
 
     n = len(s) - 1
-    first = np.arange(0, n, _GROUP)
-    last = np.minimum(first + _GROUP, n)
-    acc_g = motion.bounds(s[first], s[last], mean_value=False).curvature(r_max)
-    acc = np.repeat(acc_g, np.diff(np.r_[first, n]))
+    acc = _grouped_curvature(motion, s, r_max)
     bad = ~np.isfinite(acc)
     if bad.any():
         # A group too wide to exclude a denominator: bound its steps one by one,
