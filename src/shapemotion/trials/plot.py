@@ -33,7 +33,9 @@ def _ecdfs(ax, summary: dict, clearance: np.ndarray, ran: np.ndarray) -> None:
     for j, r in enumerate(summary["settings"]):
         x = np.sort(clearance[j][ran[j] & np.isfinite(clearance[j])])
         if len(x):
-            y = np.arange(1, len(x) + 1) / len(x)
+            # from 0 at the smallest clearance up to 1: the share at or below each value
+            y = np.arange(0, len(x) + 1) / len(x)
+            x = np.r_[x[0], x]
             ax.step(x, y, where="post", color=_HUES[j % len(_HUES)], label=r["setting"])
     ax.axvline(0.0, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("clearance (negative: penetration)")
