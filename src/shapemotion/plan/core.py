@@ -95,26 +95,17 @@ def _mover_for(problem: PlanProblem, way: np.ndarray, body):
     m = problem.mover
     # the mover's own samples: detection between them is proven whatever their number
     base = replace(m, e=problem.e if problem.e is not None else m.e)
-    if problem.kind == "through":
-        poses = tuple(tuple(map(float, p)) for p in way)
-        return replace(
-            base,
-            poses=poses,
-            weights=(1.0,) * len(poses),
-            motion="through",
-            degree=None,
-            knots=None,
-        )
-    # B-spline control poses on the proven waypoint polyline: the clamped ends are the
-    # start and goal exactly, and splitting segments pulls the spline onto the polyline
-    # (the fit package is a sibling layer, so plan does not call fit_motion)
+    # through: ``way`` as keyframes. bspline: ``way`` as the control poses of a clamped
+    # cubic on the proven waypoint polyline: its ends are the start and goal exactly, and
+    # splitting segments pulls the spline onto the polyline (the fit package is a sibling
+    # layer, so plan does not call fit_motion)
     poses = tuple(tuple(map(float, p)) for p in way)
     return replace(
         base,
         poses=poses,
         weights=(1.0,) * len(poses),
-        motion="bspline",
-        degree=3,
+        motion=problem.kind,
+        degree=3 if problem.kind == "bspline" else None,
         knots=None,
     )
 
